@@ -1,0 +1,1 @@
+"""Co-simulation, validation and offline tools around the project's FMUs."""

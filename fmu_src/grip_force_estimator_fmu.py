@@ -1,0 +1,126 @@
+"""FMU adapter: GripForceEstimator, the paper's grip-force estimator as FMI 2.0 Co-Simulation.
+
+The equations live in ``gripforce.estimator``; the interface in
+``gripforce.estimator_variables``. This adapter only moves values between the two, checks
+them, and turns bad input into fmi2Discard with a log message instead of an exception.
+"""
+
+import gripforce
+from gripforce import arm_config, estimator, status
+from gripforce.estimator_variables import SIGN_CONVENTION, estimator_parameters, estimator_variables
+from gripforce.fmi_slave import TabledSlave
+
+BUILT_WITH_CORE = "0.1.0"
+N = arm_config.N_JOINTS
+
+
+class GripForceEstimator(TabledSlave):
+    author = "gripforce contributors"
+    license = "MIT"
+    version = BUILT_WITH_CORE
+    description = ("Grip-force estimator for an ROV manipulator from motor currents (planar 3R, "
+                   f"Jacobian-transpose statics). Sign convention: {SIGN_CONVENTION}.")
+    table = estimator_variables()
+
+    def __init__(self, **kwargs):
+        if gripforce.__version__ != BUILT_WITH_CORE:
+            raise RuntimeError(
+                f"GripForceEstimator built with gripforce {BUILT_WITH_CORE} but this process already "
+                f"imported gripforce {gripforce.__version__} from another FMU; use FMUs from one build")
+        super().__init__(**kwargs)
+        vr = self.vr
+        self.input_vrs = ([vr[f"q[{i + 1}]"] for i in range(N)], [vr[f"qd[{i + 1}]"] for i in range(N)],
+                          [vr[f"I[{i + 1}]"] for i in range(N)], vr["I_jaw"])
+        self.output_vrs = [(v.name, vr[v.name]) for v in self.table if v.causality == "output"]
+        self.status_vr = vr["status"]
+        self.params = None
+        self.arm = None
+        self.problems_reported = ()
+        self.last_currents = [None] * (N + 1)
+        self.unchanged_steps = [0] * (N + 1)
+        self.last_step_size = None
+
+    def exit_initialization_mode(self):
+        self._refresh_parameters()
+        self._estimate(step_size=None)
+
+    def do_step(self, current_time, step_size):
+        if self.parameters_changed:
+            self._refresh_parameters()
+        return self._estimate(step_size)
+
+    def _refresh_parameters(self):
+        self.parameters_changed = False
+        problems = self.parameter_problems()
+        values = self.named_values("parameter")
+        if not problems:
+            problems = [f"parameter tau_s[{i}] = {values[f'tau_s[{i}]']!r}: below tau_c[{i}] = "
+                        f"{values[f'tau_c[{i}]']!r}" for i in range(1, N + 1)
+                        if values[f"tau_s[{i}]"] < values[f"tau_c[{i}]"]]
+        if problems:
+            self.params = None
+            self._report(problems)
+            return
+        self.params = estimator_parameters(values)
+        self.arm = arm_config.make_arm(values)
+        self.qd_max = values["qd_max"]
+        self.freeze_steps = values["freeze_steps"]
+
+    def _report(self, problems):
+        if tuple(problems) != self.problems_reported:
+            for problem in problems:
+                self.log_error(f"{self.instance_name}: {problem}")
+            self.problems_reported = tuple(problems)
+
+    def _hold(self, flag):
+        """Keep the last valid outputs; only the status says why."""
+        self.values[self.status_vr] = flag
+        return False
+
+    def _estimate(self, step_size):
+        if self.params is None:
+            for name, vr in self.output_vrs:
+                self.values[vr] = self.table[vr].start
+            return self._hold(status.INVALID_PARAMETER)
+        values = self.values
+        q_vr, qd_vr, i_vr, jaw_vr = self.input_vrs
+        q = [values[v] for v in q_vr]
+        qd = [values[v] for v in qd_vr]
+        currents = [values[v] for v in i_vr]
+        current_jaw = values[jaw_vr]
+        problems = estimator.input_problems(q, qd, currents, current_jaw, self.params, self.qd_max)
+        if problems:
+            self._report([f"input {name} = {value!r}: {reason}" for name, value, reason in problems])
+            return self._hold(status.INVALID_INPUT)
+        self.problems_reported = ()
+
+        result = estimator.estimate(q, qd, currents, current_jaw, self.params, self.arm)
+        for name, vr in self.output_vrs:
+            values[vr] = result[name]
+        values[self.status_vr] = result["status"] | self._sensor_flags(currents + [current_jaw], step_size)
+        return True
+
+    def _sensor_flags(self, currents, step_size):
+        flags = 0
+        unchanged = self.unchanged_steps
+        for k, (now, before) in enumerate(zip(currents, self.last_currents)):
+            unchanged[k] = unchanged[k] + 1 if now == before else 0
+        self.last_currents = currents
+        if 0 < self.freeze_steps <= max(unchanged):
+            flags |= status.SENSOR_FROZEN
+        if step_size is not None:
+            if self.last_step_size is not None and step_size != self.last_step_size:
+                flags |= status.STEP_SIZE_CHANGED
+            self.last_step_size = step_size
+        return flags
+
+    def internal_state(self):
+        return {"last_currents": self.last_currents, "unchanged_steps": self.unchanged_steps,
+                "last_step_size": self.last_step_size, "problems_reported": list(self.problems_reported)}
+
+    def restore_internal_state(self, state):
+        self.last_currents = list(state["last_currents"])
+        self.unchanged_steps = list(state["unchanged_steps"])
+        self.last_step_size = state["last_step_size"]
+        self.problems_reported = tuple(state["problems_reported"])
+        self.parameters_changed = True
