@@ -65,7 +65,8 @@ class FmuInstance:
             setters[type_name](refs, vals)
 
     def get(self, names) -> dict:
-        getters = {"Real": self.slave.getReal, "Integer": self.slave.getInteger, "Boolean": self.slave.getBoolean}
+        getters = {"Real": self.slave.getReal, "Integer": self.slave.getInteger,
+                   "Boolean": lambda refs: [bool(b) for b in self.slave.getBoolean(refs)]}
         return {name: getters[self.variables[name].type]([self.variables[name].valueReference])[0]
                 for name in names}
 

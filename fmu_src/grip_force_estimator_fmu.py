@@ -115,7 +115,7 @@ class GripForceEstimator(TabledSlave):
         return flags
 
     def internal_state(self):
-        return {"last_currents": self.last_currents, "unchanged_steps": self.unchanged_steps,
+        return {"last_currents": list(self.last_currents), "unchanged_steps": list(self.unchanged_steps),
                 "last_step_size": self.last_step_size, "problems_reported": list(self.problems_reported)}
 
     def restore_internal_state(self, state):

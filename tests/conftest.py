@@ -26,3 +26,13 @@ def built_fmus(tmp_path_factory) -> dict[str, Path]:
 @pytest.fixture(scope="session")
 def estimator_fmu(built_fmus) -> Path:
     return built_fmus["GripForceEstimator"]
+
+
+@pytest.fixture(scope="session")
+def c_host(tmp_path_factory) -> Path:
+    """The plain C FMI 2.0 host of tests/c_host, compiled with the system compiler."""
+    from c_host.build_host import compile_host, find_cc
+
+    if find_cc() is None:
+        pytest.skip("no C compiler `cc` on PATH: cannot build the C FMI host")
+    return compile_host(tmp_path_factory.mktemp("c_host"))

@@ -25,6 +25,7 @@ if str(REPO / "fmu_src") not in sys.path:
     sys.path.insert(0, str(REPO / "fmu_src"))
 
 import fmpy  # noqa: E402
+from c_host.build_host import csv_rows, run_host  # noqa: E402
 from fmubuild import native_loading  # noqa: E402
 from fmubuild.native_loading import (  # noqa: E402
     NativeLoadingError,
@@ -36,7 +37,6 @@ pytestmark = pytest.mark.skipif(
     sys.platform != "linux" or platform.machine() != "x86_64", reason="linux64 binaries only"
 )
 
-MINIMAL_ENV = {"PATH": "/usr/bin:/bin"}
 VR_X, VR_Y = 0, 1
 
 PROBE_SCRIPT = '''
@@ -57,15 +57,6 @@ class NativeProbeSlave(Fmi2Slave):
         self.y = 2.0 * self.x + math.sin(0.0)
         return self.x >= 0.0
 '''
-
-
-def load_build_host():
-    """Import tests/c_host/build_host.py by path (tests/ is not a package)."""
-    path = Path(__file__).with_name("c_host") / "build_host.py"
-    spec = importlib.util.spec_from_file_location("native_loading_build_host", path)
-    module = importlib.util.module_from_spec(spec)
-    spec.loader.exec_module(module)
-    return module
 
 
 @pytest.fixture(scope="module")
@@ -97,50 +88,28 @@ def patched_fmu(workdir, plain_fmu) -> Path:
     return patched
 
 
-@pytest.fixture(scope="module")
-def host(workdir) -> Path:
-    build_host = load_build_host()
-    if build_host.find_cc() is None:
-        pytest.skip("no C compiler `cc` on PATH: cannot build the C FMI host")
-    return build_host.compile_host(workdir)
-
-
-def run_host(host: Path, fmu: Path, arguments: list[str], options: tuple[str, ...] = ()):
-    description = fmpy.read_model_description(str(fmu))
-    unzipped = fmpy.extract(str(fmu), unzipdir=str(fmu.with_suffix("")))
-    identifier = description.coSimulation.modelIdentifier
-    return subprocess.run(
-        [str(host), *options, unzipped, identifier, description.guid, *arguments],
-        env=MINIMAL_ENV, capture_output=True, text=True, timeout=120,
-    )
-
-
-def csv_rows(stdout: str) -> list[list[float]]:
-    return [[float(v) for v in line.split(",")] for line in stdout.splitlines()[1:]]
-
-
-def test_unpatched_fmu_fails_to_load_in_c_host(host, plain_fmu):
-    result = run_host(host, plain_fmu, ["0.3", "0.1", f"set:{VR_X}=1.5", f"get:{VR_Y}"])
+def test_unpatched_fmu_fails_to_load_in_c_host(c_host, plain_fmu):
+    result = run_host(c_host, plain_fmu, ["0.3", "0.1", f"set:{VR_X}=1.5", f"get:{VR_Y}"])
     assert result.returncode == 1
     assert "undefined symbol: _Py_NoneStruct" in result.stderr
 
 
-def test_patched_fmu_runs_in_c_host(host, patched_fmu):
-    result = run_host(host, patched_fmu, ["0.3", "0.1", f"set:{VR_X}=1.5", f"get:{VR_Y}"])
+def test_patched_fmu_runs_in_c_host(c_host, patched_fmu):
+    result = run_host(c_host, patched_fmu, ["0.3", "0.1", f"set:{VR_X}=1.5", f"get:{VR_Y}"])
     assert result.returncode == 0, result.stderr
     assert result.stdout.splitlines()[0] == f"time,i0.vr{VR_Y}"
     assert_allclose(csv_rows(result.stdout), [[0.1, 3.0], [0.2, 3.0], [0.3, 3.0]])
 
 
-def test_two_instances_in_one_process_are_independent(host, patched_fmu):
+def test_two_instances_in_one_process_are_independent(c_host, patched_fmu):
     sets = [f"set@0:{VR_X}=1", f"set@1:{VR_X}=5"]
-    result = run_host(host, patched_fmu, ["0.2", "0.1", *sets, f"get:{VR_Y}"], ("--instances", "2"))
+    result = run_host(c_host, patched_fmu, ["0.2", "0.1", *sets, f"get:{VR_Y}"], ("--instances", "2"))
     assert result.returncode == 0, result.stderr
     assert_allclose(csv_rows(result.stdout), [[0.1, 2.0, 10.0], [0.2, 2.0, 10.0]])
 
 
-def test_discarded_step_gives_exit_code_2(host, patched_fmu):
-    result = run_host(host, patched_fmu, ["0.3", "0.1", f"set:{VR_X}=-1", f"get:{VR_Y}"])
+def test_discarded_step_gives_exit_code_2(c_host, patched_fmu):
+    result = run_host(c_host, patched_fmu, ["0.3", "0.1", f"set:{VR_X}=-1", f"get:{VR_Y}"])
     assert result.returncode == 2
     assert "fmi2DoStep returned fmi2Discard" in result.stderr
 

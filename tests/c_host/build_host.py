@@ -41,3 +41,25 @@ def compile_host(out_dir: Path) -> Path:
     if result.returncode != 0:
         raise HostBuildError(f"{' '.join(command)} failed:\n{result.stderr}")
     return executable
+
+
+MINIMAL_ENV = {"PATH": "/usr/bin:/bin"}
+"""Environment of the C host: no LD_PRELOAD, no LD_LIBRARY_PATH, no PYTHONHOME, no venv on PATH."""
+
+
+def run_host(host: Path, fmu: Path, arguments: list[str], options: tuple[str, ...] = (), timeout: float = 120):
+    """Run the C host on ``fmu`` (extracted next to it) with MINIMAL_ENV; return the CompletedProcess."""
+    import fmpy
+
+    description = fmpy.read_model_description(str(fmu))
+    unzipped = fmpy.extract(str(fmu), unzipdir=str(Path(fmu).with_suffix("")))
+    identifier = description.coSimulation.modelIdentifier
+    return subprocess.run(
+        [str(host), *options, unzipped, identifier, description.guid, *arguments],
+        env=MINIMAL_ENV, capture_output=True, text=True, timeout=timeout,
+    )
+
+
+def csv_rows(stdout: str) -> list[list[float]]:
+    """The host's CSV output without its header line, as floats."""
+    return [[float(v) for v in line.split(",")] for line in stdout.splitlines()[1:]]
