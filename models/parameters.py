@@ -165,16 +165,15 @@ class ArmParams:
 class JointControllerSpec:
     """Cascade per joint: position P -> velocity PI -> motor voltage, sampled at the step dt.
 
-    qd_ref = clamp(K_p (q_ref - q), +-qd_limit); V = clamp(PI(qd_ref - qd), +-V_max), PI
-    Kp_v = velocity_crossover / |G_v(0)| (G_v = qd / V of the drive), Ki_v = Kp_v velocity_pi_zero.
+    qd_ref = clamp(K_p (q_ref - q), +-qd_limit); V = clamp(PI(qd_ref - qd), +-V_max). The PI
+    zero cancels the drive's mechanical pole 1/tau_m of G_v = qd / V ~ K_v / (tau_m s + 1):
+    Kp_v = w_v tau_m / K_v, Ki_v = w_v / K_v, so the velocity loop is ~ w_v / s (``design``).
     """
 
     velocity_crossover: float = 2.0 * math.pi * 20.0
-    """Target velocity-loop crossover [rad/s]."""
-    velocity_pi_zero: float = 2.0 * math.pi * 2.0
-    """PI zero Ki_v / Kp_v [rad/s]."""
+    """Target velocity-loop crossover w_v [rad/s] (assumption: 20 Hz, 1/50 of the 1 kHz rate)."""
     position_gain: float = 2.0 * math.pi * 3.0
-    """Position loop gain K_p [1/s]."""
+    """Position loop gain K_p [1/s] (assumption: about w_v / 7)."""
     qd_limit: float = 0.5
     """Velocity command limit [rad/s] (assumption)."""
     V_max: float = 24.0
@@ -185,13 +184,15 @@ class JointControllerSpec:
 class JawControllerSpec:
     """Squeeze-force setpoint -> current command -> current PI -> jaw motor voltage.
 
-    I_ref = (F_ref / G + sign(F_ref) tau_ff) / (eta r k_t); F_ref > 0 closes, < 0 opens.
+    I_ref = (F_ref / G + sign(F_ref) tau_ff) / (eta r k_t); F_ref > 0 closes, < 0 opens. PI on
+    the current error: Ki = w_i R, Kp = proportional_fraction R (the locked-rotor plant I / V is
+    ~ 1 / R with one sample of delay, so Kp < R is needed for gain margin).
     """
 
     current_crossover: float = 2.0 * math.pi * 50.0
-    """Target current-loop crossover [rad/s]."""
-    current_pi_zero: float = 2.0 * math.pi * 10.0
-    """Ratio Ki / Kp of the current PI [rad/s]."""
+    """Target current-loop crossover w_i [rad/s] (assumption)."""
+    proportional_fraction: float = 0.25
+    """Kp / R [1] (assumption)."""
     friction_feedforward: float = 0.079 * 39.27
     """tau_ff [N.m] drive-output friction feed-forward (controller's nominal Coulomb, datasheet)."""
     V_max: float = 24.0
