@@ -58,13 +58,14 @@ def equivalent_viscous(motor: MotorParams, gear: GearParams, friction: FrictionP
 
 
 def drive_state_space(motor: MotorParams, gear: GearParams, friction: FrictionParams, J_load: float,
-                      spring: float = 0.0) -> ct.StateSpace:
+                      spring: float = 0.0, damper: float = 0.0) -> ct.StateSpace:
     """Continuous drive model, states/outputs [I, w, theta], inputs [V, d] (module docstring).
 
-    ``spring`` [N.m/rad] adds an output-side stiffness (the jaw in contact, for analysis only).
+    ``spring`` [N.m/rad] and ``damper`` [N.m.s/rad] add an output-side stiffness and damping
+    (the jaw in contact with the sample; for analysis only, the run time applies contact as d).
     """
     J_eq = equivalent_inertia(motor, gear, J_load)
-    b_eq = equivalent_viscous(motor, gear, friction)
+    b_eq = equivalent_viscous(motor, gear, friction) + damper
     R, L, k_t, k_e, r, eta = motor.R, motor.L, motor.k_t, motor.k_e, gear.r, gear.eta
     A = [[-R / L, -k_e * r / L, 0.0],
          [eta * r * k_t / J_eq, -b_eq / J_eq, -spring / J_eq],
@@ -80,9 +81,11 @@ def joint_state_space(joint: JointParams) -> ct.StateSpace:
 
 
 def jaw_state_space(jaw: JawParams, in_contact: bool = False) -> ct.StateSpace:
-    """:func:`drive_state_space` of the jaw drive; in contact the sample adds k_c / G^2 [N.m/rad]."""
-    spring = jaw.contact_stiffness / jaw.G ** 2 if in_contact else 0.0
-    return drive_state_space(jaw.motor, jaw.gear, jaw.friction, jaw.J_load, spring)
+    """:func:`drive_state_space` of the jaw; in contact the sample adds k_c / G^2 [N.m/rad], c_c / G^2."""
+    if not in_contact:
+        return drive_state_space(jaw.motor, jaw.gear, jaw.friction, jaw.J_load)
+    return drive_state_space(jaw.motor, jaw.gear, jaw.friction, jaw.J_load,
+                             jaw.contact_stiffness / jaw.G ** 2, jaw.contact_damping / jaw.G ** 2)
 
 
 def locked_rotor_state_space(motor: MotorParams) -> ct.StateSpace:
@@ -184,7 +187,7 @@ def joint_closed_loop(joint: JointParams, gains: dict, dt: float | None = None) 
 
 
 def joint_loop_gain(joint: JointParams, gains: dict, dt: float | None = None, which: str = "input") -> ct.LTI:
-    """Open-loop transfer function for margins (SISO).
+    """Open-loop system for margins (SISO state space, no transfer-function round trip).
 
     ``input``: broken at the motor voltage, L = PI (K_p G_theta + G_w) (both loops at once);
     ``velocity``: inner loop only, L = PI G_w.
@@ -192,13 +195,12 @@ def joint_loop_gain(joint: JointParams, gains: dict, dt: float | None = None, wh
     plant = joint_state_space(joint)
     if dt is not None:
         plant = discretise(plant, dt)
-    g_w, g_theta = ct.ss2tf(plant[1, 0]), ct.ss2tf(plant[2, 0])
+    g_w, g_theta = plant[1, 0], plant[2, 0]
     pi = pi_controller(gains["Kp_v"], gains["Ki_v"]) if dt is None else discrete_pi(gains["Kp_v"], gains["Ki_v"], dt)
-    pi = ct.ss2tf(pi)
     if which == "velocity":
-        return ct.minreal(pi * g_w, verbose=False)
+        return ct.series(g_w, pi)
     if which == "input":
-        return ct.minreal(pi * (gains["position_gain"] * g_theta + g_w), verbose=False)
+        return ct.series(ct.parallel(g_theta * gains["position_gain"], g_w), pi)
     raise ValueError(which)
 
 
@@ -220,10 +222,33 @@ def discrete_bandwidth(sys: ct.LTI, dbdrop: float = -3.0) -> float:
     return float(brentq(gap, grid[i - 1], grid[i], xtol=1e-10, rtol=1e-12))
 
 
-def _margins(loop: ct.LTI) -> dict:
-    gm, pm, _sm, wpc, wgc, _wms = ct.stability_margins(loop, returnall=False)
-    return {"gain_margin_db": float(20.0 * math.log10(gm)) if np.isfinite(gm) and gm > 0 else math.inf,
-            "phase_margin_deg": float(pm), "phase_crossover": float(wpc), "gain_crossover": float(wgc)}
+def loop_margins(loop: ct.LTI, w_min: float = 1e-2) -> dict:
+    """Gain / phase margins of a discrete SISO loop from its python-control frequency response.
+
+    ``control.stability_margins`` reports the w -> 0 phase of a double-integrator loop (-180
+    deg) as a phase crossover; here crossings are searched on a log grid w_min ... Nyquist
+    [rad/s] only. Gain margin [dB] = -20 log10 |L| at the phase crossovers (phase = -180 deg
+    mod 360, smallest margin wins); phase margin [deg] = 180 + phase at the last gain crossover.
+    """
+    nyquist = math.pi / loop.dt
+    w = np.logspace(math.log10(w_min), math.log10(nyquist) - 1e-6, 20000)
+    resp = np.asarray(ct.frequency_response(loop, w).complex).ravel()
+    mag, phase = np.abs(resp), np.unwrap(np.angle(resp))
+    gains = [np.inf]
+    wrapped = (phase + np.pi) / (2.0 * np.pi)
+    crossing = np.nonzero(np.floor(wrapped[1:]) != np.floor(wrapped[:-1]))[0]
+    phase_cross = [float(w[i]) for i in crossing]
+    for i in crossing:
+        gains.append(-20.0 * math.log10(mag[i]))
+    down = np.nonzero((mag[:-1] >= 1.0) & (mag[1:] < 1.0))[0]
+    if down.size:
+        i = down[-1]
+        pm = float(np.degrees(phase[i]) % 360.0 - 180.0)
+        wgc = float(w[i])
+    else:
+        pm, wgc = math.inf, math.nan
+    return {"gain_margin_db": float(min(gains)), "phase_margin_deg": pm,
+            "phase_crossovers": phase_cross, "gain_crossover": wgc}
 
 
 def joint_loop_analysis(joint: JointParams, spec: JointControllerSpec, dt: float) -> dict:
@@ -239,37 +264,49 @@ def joint_loop_analysis(joint: JointParams, spec: JointControllerSpec, dt: float
         "continuous_poles_real_max": float(np.max(loop_c.poles().real)),
         "bandwidth": discrete_bandwidth(loop_d[0, 0]),
         "bandwidth_continuous": float(ct.bandwidth(loop_c[0, 0])),
-        "velocity_loop": _margins(joint_loop_gain(joint, gains, dt, "velocity")),
-        "input_loop": _margins(joint_loop_gain(joint, gains, dt, "input")),
+        "velocity_loop": loop_margins(joint_loop_gain(joint, gains, dt, "velocity")),
+        "input_loop": loop_margins(joint_loop_gain(joint, gains, dt, "input")),
     }
 
 
 def jaw_controller_gains(jaw: JawParams, spec: JawControllerSpec) -> dict:
-    """Current PI gains: Ki = w_i R [V/(A.s)], Kp = proportional_fraction R [V/A] (R = 1/|I/V(0)| locked)."""
+    """Jaw current PI and velocity damping.
+
+    Kp = proportional_fraction R [V/A], Ki = w_i R [V/(A.s)] with R = 1 / |I/V(0)| of the
+    locked-rotor model. Velocity damping D [A.s/rad] (I_ref -= D w) gives the jaw-on-sample
+    mode (stiffness k = k_c / G^2, inertia J_eq, damping b_eq + c_c / G^2) the damping ratio
+    zeta: D = (2 zeta sqrt(k J_eq) - b_eq - c_c / G^2) / (eta r k_t), at least 0.
+    """
     R = 1.0 / float(np.real(ct.dcgain(locked_rotor_state_space(jaw.motor))))
-    return {"Kp": spec.proportional_fraction * R, "Ki": spec.current_crossover * R}
+    J_eq = equivalent_inertia(jaw.motor, jaw.gear, jaw.J_load)
+    b_eq = equivalent_viscous(jaw.motor, jaw.gear, jaw.friction) + jaw.contact_damping / jaw.G ** 2
+    k = jaw.contact_stiffness / jaw.G ** 2
+    torque_per_amp = jaw.gear.eta * jaw.gear.r * jaw.motor.k_t
+    damping = max(0.0, (2.0 * spec.contact_damping_ratio * math.sqrt(k * J_eq) - b_eq) / torque_per_amp)
+    return {"Kp": spec.proportional_fraction * R, "Ki": spec.current_crossover * R, "velocity_damping": damping}
 
 
 def jaw_current_loop_gain(jaw: JawParams, gains: dict, dt: float, mode: str = "locked") -> ct.LTI:
-    """Open current loop L = PI G_I, G_I = I / V for the jaw ``locked`` (stuck), ``free`` or ``contact``."""
+    """Open loop broken at the jaw voltage, L = PI (G_I + D G_w), jaw ``locked``, ``free`` or ``contact``."""
+    pi = discrete_pi(gains["Kp"], gains["Ki"], dt)
     if mode == "locked":
-        plant = discretise(locked_rotor_state_space(jaw.motor), dt)
-    else:
-        plant = discretise(jaw_state_space(jaw, in_contact=(mode == "contact"))[0, 0], dt)
-    return ct.minreal(ct.ss2tf(discrete_pi(gains["Kp"], gains["Ki"], dt)) * ct.ss2tf(plant), verbose=False)
+        return ct.series(discretise(locked_rotor_state_space(jaw.motor), dt), pi)
+    plant = discretise(jaw_state_space(jaw, in_contact=(mode == "contact")), dt)
+    return ct.series(ct.parallel(plant[0, 0], plant[1, 0] * gains["velocity_damping"]), pi)
 
 
 def jaw_loop_analysis(jaw: JawParams, spec: JawControllerSpec, dt: float) -> dict:
-    """Current-loop margins, closed-loop stability and bandwidth in the three jaw modes."""
+    """Current-loop margins, closed-loop stability and current bandwidth in the three jaw modes."""
     gains = jaw_controller_gains(jaw, spec)
     out = {"gains": gains}
     for mode in ("locked", "free", "contact"):
         loop = jaw_current_loop_gain(jaw, gains, dt, mode)
-        closed = ct.feedback(loop, 1)
-        poles = closed.poles()
-        out[mode] = {**_margins(loop), "stable": bool(np.all(np.abs(poles) < 1.0)),
+        poles = ct.feedback(loop, 1).poles()
+        out[mode] = {**loop_margins(loop), "stable": bool(np.all(np.abs(poles) < 1.0)),
                      "closed_loop_poles_abs_max": float(np.max(np.abs(poles)))}
-    out["bandwidth"] = discrete_bandwidth(ct.feedback(jaw_current_loop_gain(jaw, gains, dt, "locked"), 1))
+    locked = ct.series(discretise(locked_rotor_state_space(jaw.motor), dt),
+                       discrete_pi(gains["Kp"], gains["Ki"], dt))
+    out["bandwidth"] = discrete_bandwidth(ct.feedback(locked, 1))
     return out
 
 
@@ -322,6 +359,7 @@ def plant_design(params: DriveTrainParams | dict | None = None, dt: float = DEFA
         "name": "jaw", "G": jaw.G, "contact_stiffness": jaw.contact_stiffness,
         "contact_damping": jaw.contact_damping, "x_contact": jaw.x_contact, "x_open": jaw.x_open,
         "controller": {"friction_feedforward": params.jaw_controller.friction_feedforward,
+                       "velocity_damping": jaw_gains["velocity_damping"],
                        "V_max": params.jaw_controller.V_max,
                        "pi": _matrices(discrete_pi(jaw_gains["Kp"], jaw_gains["Ki"], dt))},
     })

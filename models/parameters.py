@@ -184,8 +184,9 @@ class JointControllerSpec:
 class JawControllerSpec:
     """Squeeze-force setpoint -> current command -> current PI -> jaw motor voltage.
 
-    I_ref = (F_ref / G + sign(F_ref) tau_ff) / (eta r k_t); F_ref > 0 closes, < 0 opens. PI on
-    the current error: Ki = w_i R, Kp = proportional_fraction R (the locked-rotor plant I / V is
+    I_ref = (F_ref / G + sign(F_ref) tau_ff) / (eta r k_t) - D w; F_ref > 0 closes, < 0 opens;
+    D [A.s/rad] damps the jaw-on-sample mode (designed for ``contact_damping_ratio``). PI on the
+    current error: Ki = w_i R, Kp = proportional_fraction R (the locked-rotor plant I / V is
     ~ 1 / R with one sample of delay, so Kp < R is needed for gain margin).
     """
 
@@ -193,6 +194,8 @@ class JawControllerSpec:
     """Target current-loop crossover w_i [rad/s] (assumption)."""
     proportional_fraction: float = 0.25
     """Kp / R [1] (assumption)."""
+    contact_damping_ratio: float = 0.7
+    """Damping ratio [1] of the jaw-on-sample mode with the velocity damping D (assumption)."""
     friction_feedforward: float = 0.079 * 39.27
     """tau_ff [N.m] drive-output friction feed-forward (controller's nominal Coulomb, datasheet)."""
     V_max: float = 24.0
