@@ -7,6 +7,8 @@ machine needs; its binary is patched so hosts that are not Python processes can 
 
 from __future__ import annotations
 
+import shutil
+import sys
 import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -20,6 +22,11 @@ from .native_loading import make_loadable_outside_python, target_requirements
 
 FMU_SRC = Path(__file__).resolve().parents[1]
 CORE_PACKAGE = FMU_SRC / "gripforce"
+MODELS_PACKAGE = FMU_SRC.parent / "models"
+SHIPPED_MODELS_NAME = "gripforce_models"
+"""Name of the models package inside an FMU (a unique name: a host may have its own ``models``)."""
+BUILD_TIME_ONLY_MODELS = {"design.py"}
+"""Modules of ``models`` that need numpy/python-control and never ship inside an FMU."""
 
 
 @dataclass
@@ -30,7 +37,10 @@ class FmuSpec:
     title: str
     intro: list[str]
     table: list[Variable]
-    extra_project_files: list[Path] = field(default_factory=list)
+    ships_models: bool = False
+    """Also ship the stdlib-only run-time modules of ``models`` as ``gripforce_models``."""
+    extra_resources: dict[str, str] = field(default_factory=dict)
+    """More files for resources/: name -> text (e.g. a design computed at build time)."""
 
 
 def build(spec: FmuSpec, dest_dir: Path) -> Path:
@@ -41,9 +51,27 @@ def build(spec: FmuSpec, dest_dir: Path) -> Path:
         docs = write_documentation_folder(tmp / "documentation", spec.title, spec.intro, spec.table)
         note = tmp / "REQUIREMENTS.txt"
         note.write_text(target_requirements() + "\n")
-        fmu = FmuBuilder.build_FMU(
-            spec.script, dest=dest_dir, project_files=[CORE_PACKAGE, note, *spec.extra_project_files],
-            documentation_folder=docs, canGetAndSetFMUstate=True, canSerializeFMUstate=True,
-            needsExecutionTool=True, canHandleVariableCommunicationStepSize=True)
+        project_files = [CORE_PACKAGE, note]
+        if spec.ships_models:
+            project_files.append(_runtime_models(tmp / SHIPPED_MODELS_NAME))
+        for name, text in spec.extra_resources.items():
+            (tmp / name).write_text(text)
+            project_files.append(tmp / name)
+        sys.path.insert(0, str(tmp))
+        try:
+            fmu = FmuBuilder.build_FMU(
+                spec.script, dest=dest_dir, project_files=project_files,
+                documentation_folder=docs, canGetAndSetFMUstate=True, canSerializeFMUstate=True,
+                needsExecutionTool=True, canHandleVariableCommunicationStepSize=True)
+        finally:
+            sys.path.remove(str(tmp))
     make_loadable_outside_python(Path(fmu))
     return Path(fmu)
+
+
+def _runtime_models(folder: Path) -> Path:
+    folder.mkdir()
+    for module in sorted(MODELS_PACKAGE.glob("*.py")):
+        if module.name not in BUILD_TIME_ONLY_MODELS:
+            shutil.copy2(module, folder / module.name)
+    return folder

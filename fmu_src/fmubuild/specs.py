@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from gripforce.estimator_variables import SIGN_CONVENTION, estimator_variables
+from models.load_variables import PROFILE_CODES, load_variables
 
 from .builder import FMU_SRC, FmuSpec
 
@@ -28,5 +29,18 @@ def fmu_specs() -> dict[str, FmuSpec]:
                 "Target machine: the Python the FMU was built for (see resources/REQUIREMENTS.txt).",
             ],
             table=estimator_variables(),
+        ),
+        "GripForceLoad": FmuSpec(
+            script=FMU_SRC / "grip_force_load_fmu.py",
+            title="GripForceLoad: true load profiles at the gripper",
+            intro=[
+                "The ground truth of a scenario: the wrench the end-effector exerts on the environment "
+                "(same sign convention as GripForceEstimator) and the true load W_true = |(F_x, F_y)|.",
+                "Profiles (parameter profile): " + ", ".join(f"{c} = {n}" for c, n in PROFILE_CODES.items())
+                + ". Their formulas are in models/loads.py (Morison drag and added mass for the lift).",
+                "Outputs after a step are the values at the end of that step.",
+            ],
+            table=load_variables(),
+            ships_models=True,
         ),
     }

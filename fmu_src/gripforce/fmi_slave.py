@@ -114,7 +114,7 @@ def _add_units_and_ranges(root: Element, table: list[Variable]):
     unit_definitions = Element("UnitDefinitions")
     for name in units_used(table):
         unit = SubElement(unit_definitions, "Unit", name=name)
-        SubElement(unit, "BaseUnit", {k: str(e) for k, e in UNITS[name].items()})
+        SubElement(unit, "BaseUnit", {k: repr(e) if k == "factor" else str(e) for k, e in UNITS[name].items()})
     root.insert(list(root).index(root.find("CoSimulation")) + 1, unit_definitions)
 
     by_name = {v.name: v for v in table}

@@ -33,8 +33,12 @@ UNITS: dict[str, dict[str, int]] = {
     "ohm": {"kg": 1, "m": 2, "s": -3, "A": -2},
     "H": {"kg": 1, "m": 2, "s": -2, "A": -2},
     "kg.m2": {"kg": 1, "m": 2},
+    "N/s": {"kg": 1, "m": 1, "s": -3},
+    "N/m": {"kg": 1, "s": -2},
+    "N.s/m": {"kg": 1, "s": -1},
+    "deg": {"rad": 1, "factor": 0.017453292519943295},
 }
-"""Units used by this project's FMUs, as SI base-unit exponents (FMI 2.0 <BaseUnit>)."""
+"""Units used by this project's FMUs: SI base-unit exponents and an optional factor (FMI 2.0 <BaseUnit>)."""
 
 
 @dataclass(frozen=True)

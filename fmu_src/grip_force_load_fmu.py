@@ -1,0 +1,61 @@
+"""FMU adapter: GripForceLoad, the true load on the gripper over time (the scenario's ground truth).
+
+Profiles and their formulas live in ``models.loads`` (shipped as ``gripforce_models``).
+"""
+
+import gripforce
+from gripforce.fmi_slave import TabledSlave
+from gripforce_models.load_variables import load_variables, make_profile, slip_onset
+
+BUILT_WITH_CORE = "0.1.0"
+
+
+class GripForceLoad(TabledSlave):
+    author = "gripforce contributors"
+    license = "MIT"
+    version = BUILT_WITH_CORE
+    description = ("True load profiles at the gripper (static, detach pull, lift through water with Morison "
+                   "loads, grip slip). Output F: the wrench the end-effector exerts on the environment.")
+    table = load_variables()
+
+    def __init__(self, **kwargs):
+        if gripforce.__version__ != BUILT_WITH_CORE:
+            raise RuntimeError(f"GripForceLoad built with gripforce {BUILT_WITH_CORE}, process has "
+                               f"{gripforce.__version__}: use FMUs from one build")
+        super().__init__(**kwargs)
+        self.profile = None
+        self.onset = float("inf")
+        self.start_time = 0.0
+        self.outputs = [self.vr[n] for n in ("F_x", "F_y", "M_z", "W_true")]
+        self.slipping_vr = self.vr["slipping"]
+
+    def setup_experiment(self, start_time, stop_time, tolerance):
+        self.start_time = start_time
+
+    def exit_initialization_mode(self):
+        self._evaluate(self.start_time)
+
+    def do_step(self, current_time, step_size):
+        return self._evaluate(current_time + step_size)
+
+    def _evaluate(self, time):
+        if self.parameters_changed:
+            self.parameters_changed = False
+            problems = self.parameter_problems()
+            try:
+                self.profile = None if problems else make_profile(self.named_values("parameter"))
+            except (ValueError, TypeError) as error:
+                problems = [f"load profile parameters rejected: {error}"]
+            if problems:
+                for problem in problems:
+                    self.log_error(f"{self.instance_name}: {problem}")
+                self.profile = None
+            else:
+                self.onset = slip_onset(self.profile)
+        if self.profile is None:
+            return False
+        sample = self.profile(time)
+        for vr, value in zip(self.outputs, (sample.fx, sample.fy, sample.mz, sample.w_true)):
+            self.values[vr] = value
+        self.values[self.slipping_vr] = time >= self.onset
+        return True
