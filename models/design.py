@@ -209,7 +209,7 @@ def discrete_bandwidth(sys: ct.LTI, dbdrop: float = -3.0) -> float:
     dc = abs(complex(ct.dcgain(sys)))
     target = dc * 10.0 ** (dbdrop / 20.0)
     nyquist = math.pi / sys.dt
-    grid = np.logspace(math.log10(nyquist) - 6.0, math.log10(nyquist) - 1e-9, 3000)
+    grid = np.logspace(math.log10(nyquist) - 6.0, math.log10(nyquist) - 1e-9, 1200)
     mag = np.abs(np.asarray(ct.frequency_response(sys, grid).complex).ravel())
     below = np.nonzero(mag < target)[0]
     if below.size == 0:
@@ -231,7 +231,7 @@ def loop_margins(loop: ct.LTI, w_min: float = 1e-2) -> dict:
     mod 360, smallest margin wins); phase margin [deg] = 180 + phase at the last gain crossover.
     """
     nyquist = math.pi / loop.dt
-    w = np.logspace(math.log10(w_min), math.log10(nyquist) - 1e-6, 20000)
+    w = np.logspace(math.log10(w_min), math.log10(nyquist) - 1e-6, 4000)
     resp = np.asarray(ct.frequency_response(loop, w).complex).ravel()
     mag, phase = np.abs(resp), np.unwrap(np.angle(resp))
     gains = [np.inf]
@@ -240,11 +240,21 @@ def loop_margins(loop: ct.LTI, w_min: float = 1e-2) -> dict:
     phase_cross = [float(w[i]) for i in crossing]
     for i in crossing:
         gains.append(-20.0 * math.log10(mag[i]))
+    at_nyquist = complex(np.asarray(ct.frequency_response(loop, [nyquist]).complex).ravel()[0])
+    if at_nyquist.real < 0.0 and abs(at_nyquist.imag) <= 1e-9 * max(abs(at_nyquist), 1e-300):
+        phase_cross.append(nyquist)  # L(z = -1) real negative: a phase crossover at Nyquist
+        gains.append(-20.0 * math.log10(abs(at_nyquist)))
     down = np.nonzero((mag[:-1] >= 1.0) & (mag[1:] < 1.0))[0]
     if down.size:
         i = down[-1]
-        pm = float(np.degrees(phase[i]) % 360.0 - 180.0)
-        wgc = float(w[i])
+
+        def response(freq):
+            return complex(np.asarray(ct.frequency_response(loop, [freq]).complex).ravel()[0])
+
+        wgc = float(brentq(lambda f: abs(response(f)) - 1.0, w[i], w[i + 1], xtol=1e-12, rtol=1e-12))
+        # unwrapped phase at the crossover: grid phase plus the small wrapped increment
+        step = np.angle(response(wgc) / resp[i])
+        pm = float(np.degrees(phase[i] + step) % 360.0 - 180.0)
     else:
         pm, wgc = math.inf, math.nan
     return {"gain_margin_db": float(min(gains)), "phase_margin_deg": pm,
@@ -291,7 +301,10 @@ def jaw_current_loop_gain(jaw: JawParams, gains: dict, dt: float, mode: str = "l
     pi = discrete_pi(gains["Kp"], gains["Ki"], dt)
     if mode == "locked":
         return ct.series(discretise(locked_rotor_state_space(jaw.motor), dt), pi)
-    plant = discretise(jaw_state_space(jaw, in_contact=(mode == "contact")), dt)
+    plant = jaw_state_space(jaw, in_contact=(mode == "contact"))
+    if mode == "free":  # drop the angle state: it is neither seen nor fed back without the sample
+        plant = ct.ss(plant.A[:2, :2], plant.B[:2, :], plant.C[:2, :2], plant.D[:2, :])
+    plant = discretise(plant, dt)
     return ct.series(ct.parallel(plant[0, 0], plant[1, 0] * gains["velocity_damping"]), pi)
 
 
@@ -320,15 +333,18 @@ def _drive_entry(motor: MotorParams, gear: GearParams, friction: FrictionParams,
         "a_locked": float(locked_d.A[0, 0]), "b_locked": float(locked_d.B[0, 0]),
         "R": motor.R, "k_t": motor.k_t, "r": gear.r, "eta": gear.eta,
         "tau_c": friction.tau_c, "tau_s": friction.tau_s, "v_s": friction.v_s, "delta": friction.delta,
+        "v_stick": friction.v_stick, "b_eq": equivalent_viscous(motor, gear, friction),
     }
 
 
 def plant_design(params: DriveTrainParams | dict | None = None, dt: float = DEFAULT_DT,
-                 substeps: int = DEFAULT_SUBSTEPS) -> dict:
+                 substeps: int = DEFAULT_SUBSTEPS, analyse: bool = True) -> dict:
     """Design, discretise and export the whole plant as a JSON-able dict for ``DriveTrainPlant``.
 
     dt [s] is the controller / communication step; the drives are stepped at h = dt / substeps
     (ZOH, exact for the linear part); friction, efficiency and contact are held per substep.
+    ``analyse`` adds the loop analysis (poles, margins, bandwidth; about a second) under
+    ``"analysis"``.
     """
     if params is None:
         params = bravo_defaults()
@@ -348,6 +364,8 @@ def plant_design(params: DriveTrainParams | dict | None = None, dt: float = DEFA
         }
         entry["name"] = f"joint{i + 1}"
         joints.append(entry)
+        if not analyse:
+            continue
         a = joint_loop_analysis(joint, params.joint_controller, dt)
         a["time_constants"] = {k: v for k, v in time_constants(joint.motor, joint.gear, joint.friction,
                                                                  joint.J_load).items() if k != "poles"}
@@ -363,15 +381,17 @@ def plant_design(params: DriveTrainParams | dict | None = None, dt: float = DEFA
                        "V_max": params.jaw_controller.V_max,
                        "pi": _matrices(discrete_pi(jaw_gains["Kp"], jaw_gains["Ki"], dt))},
     })
-    analysis["jaw"] = jaw_loop_analysis(jaw, params.jaw_controller, dt)
-    analysis["jaw"]["time_constants"] = {k: v for k, v in time_constants(jaw.motor, jaw.gear, jaw.friction,
-                                                                           jaw.J_load).items() if k != "poles"}
+    if analyse:
+        analysis["jaw"] = jaw_loop_analysis(jaw, params.jaw_controller, dt)
+        analysis["jaw"]["time_constants"] = {k: v for k, v in time_constants(
+            jaw.motor, jaw.gear, jaw.friction, jaw.J_load).items() if k != "poles"}
     return {
         "schema": SCHEMA, "dt": dt, "substeps": substeps,
         "arm": {"link_lengths": list(params.arm.link_lengths), "link_masses": list(params.arm.link_masses),
                 "link_volumes": list(params.arm.link_volumes), "rho_water": params.arm.rho_water},
         "initial_q": [math.radians(a) for a in PAPER_POSE_DEG],
-        "joints": joints, "jaw": jaw_entry, "analysis": _jsonable(analysis), "params": params.as_dict(),
+        "joints": joints, "jaw": jaw_entry, "analysis": _jsonable(analysis) if analyse else None,
+        "params": params.as_dict(),
     }
 
 

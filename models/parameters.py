@@ -22,6 +22,7 @@ tau_c Coulomb          9.48                             N.m (joint)   datasheet 
 tau_s break-away       1.2 tau_c = 11.376               N.m (joint)   assumption (stick > slide)
 v_s Stribeck speed     0.01                             rad/s         assumption
 delta Stribeck exp.    2                                1             assumption (Gaussian Stribeck curve)
+v_stick stick band     1e-4                             rad/s         assumption (numerical, Karnopp band)
 b_v joint viscous      0.5                              N.m.s/rad     assumption (= estimator's b)
 J_load link inertia    0.848 / 0.223 / 0.0223           kg.m2         assumption: uniform links about each
                                                                       joint at the paper pose, no added mass
@@ -34,7 +35,7 @@ jaw R / L              5.9 / 147e-6                     ohm / H       datasheet 
 jaw k_t / k_e          0.209 / 0.171                    N.m/A, V.s/rad datasheet act. 7
 jaw J_m / b_m          1.0e-5 / 1.0e-6                  kg.m2, N.m.s/rad assumption
 jaw r / eta            39.27 / 0.7                      1             datasheet / assumption
-jaw G                  2 pi / 0.1 = 62.83               1/m           assumption (0.1 m equivalent lead)
+jaw G                  12.0                             1/m           assumption (83 mm equivalent lever)
 jaw tau_c              0.079 x 39.27 = 3.102            N.m (output)  datasheet 79 N.mm input friction
 jaw tau_s / v_s / b_v  1.2 tau_c / 0.05 / 0.05          N.m, rad/s, N.m.s/rad  assumption
 jaw J_load             1.0e-4                           kg.m2 (output) assumption (screw + fingers)
@@ -42,7 +43,9 @@ contact k_c / c_c      2.0e4 / 100                      N/m, N.s/m    assumption
 =====================  ==============================  ============  =====================================
 
 Note on the jaw: with the datasheet friction, the suggested G_jaw and r_jaw, the jaw's Coulomb
-friction is G tau_c = 195 N of squeeze-force equivalent, about the size of the squeeze itself.
+friction is G tau_c = 37 N of squeeze-force equivalent (19 % of a 200 N squeeze, which needs about
+2.9 A). With G = 2 pi / 0.1 it would be 195 N, as large as the squeeze itself; r_jaw = 39.27 also
+equals 2 pi / 0.16, so the datasheet "ratio" may already contain a lead: calibrate G_jaw.
 """
 
 from __future__ import annotations
@@ -108,6 +111,9 @@ class FrictionParams:
     """Stribeck exponent [1]."""
     b_v: float
     """Viscous coefficient [N.m.s/rad] (linear, part of the state-space model)."""
+    v_stick: float = 1.0e-4
+    """Standstill band [rad/s]: a sliding axis slower than this sticks if |tau_net| <= tau_s
+    (Karnopp); numerical, far below v_s."""
 
     def __post_init__(self):
         if self.tau_s < self.tau_c:
@@ -249,7 +255,7 @@ def bravo_defaults() -> DriveTrainParams:
         motor=MotorParams(R=5.9, L=147e-6, k_t=0.209, k_e=0.171, J_m=1.0e-5, b_m=1.0e-6),
         gear=GearParams(r=39.27, eta=0.7),
         friction=FrictionParams(tau_c=jaw_tau_c, tau_s=1.2 * jaw_tau_c, v_s=0.05, delta=2.0, b_v=0.05),
-        G=2.0 * math.pi / 0.1,
+        G=12.0,
         J_load=1.0e-4,
         contact_stiffness=2.0e4,
         contact_damping=100.0,

@@ -183,7 +183,7 @@ def test_opposing_finger_normals_cannot_see_the_squeeze():
 def test_jaw_channel_and_slip_margin():
     p = params()
     grip = estimator.jaw_squeeze_force(1.0, p.k_t_jaw, p.r_jaw, p.eta_jaw, p.G_jaw)
-    assert grip == pytest.approx(2 * math.pi / 0.1 * 0.7 * 39.27 * 0.209)
+    assert grip == pytest.approx(12.0 * 0.7 * 39.27 * 0.209)
     assert estimator.slip_margin(0.5, 200.0, 100.0) == pytest.approx(1.0)
     assert estimator.slip_margin(0.5, -50.0, 100.0) == 0.0
     assert estimator.slip_margin(0.5, 200.0, 0.0) == estimator.SLIP_MARGIN_CAP

@@ -6,8 +6,6 @@ where the paper gives none; the paper's own values (link lengths, mu = 0.5) are 
 
 from __future__ import annotations
 
-import math
-
 from . import arm_config
 from .estimator import EstimatorParameters
 from .fmi_variables import Variable, gather, indexed
@@ -68,7 +66,7 @@ def _parameters() -> list[Variable]:
         _real("eta_jaw", "parameter", "1", "Jaw drive efficiency, 0 < eta_jaw <= 1 (assumption)", 0.7,
               min=1e-3, max=1.0),
         _real("G_jaw", "parameter", "1/m", "Jaw force per unit drive-output torque, 2 pi / lead for a lead screw "
-              "(assumption: 0.1 m equivalent lead)", 2.0 * math.pi / 0.1, min=1e-9, max=1e6),
+              "(assumption: 83 mm equivalent lever)", 12.0, min=1e-9, max=1e6),
         _real("n1_x", "parameter", "1", "Finger 1 contact normal, tool-frame x component, Eq. (13)", 0.0,
               min=-1.0, max=1.0),
         _real("n1_y", "parameter", "1", "Finger 1 contact normal, tool-frame y component, Eq. (13)", 1.0,
