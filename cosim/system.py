@@ -37,3 +37,16 @@ class System:
         """Connections from a component that steps later: they carry the previous step's value."""
         return tuple(c for c in self.connections
                      if self.order(c.source.split(".")[0]) >= self.order(c.target.split(".")[0]))
+
+
+def grip_force_system() -> System:
+    """Load profile -> plant (drive trains, arm statics) -> estimator; no feedback, so no delay."""
+    joints = (1, 2, 3)
+    connections = [Connection(f"load.{c}", f"plant.{c}") for c in ("F_x", "F_y", "M_z")]
+    connections += [Connection(f"plant.{s}[{i}]", f"estimator.{s}[{i}]") for s in ("q", "qd", "I") for i in joints]
+    connections.append(Connection("plant.I_jaw", "estimator.I_jaw"))
+    return System(
+        components=(Component("load", "GripForceLoad"), Component("plant", "GripForcePlant"),
+                    Component("estimator", "GripForceEstimator")),
+        connections=tuple(connections),
+    )

@@ -58,6 +58,7 @@ def build(spec: FmuSpec, dest_dir: Path) -> Path:
             (tmp / name).write_text(text)
             project_files.append(tmp / name)
         sys.path.insert(0, str(tmp))
+        _forget_shipped_models()
         try:
             fmu = FmuBuilder.build_FMU(
                 spec.script, dest=dest_dir, project_files=project_files,
@@ -65,6 +66,7 @@ def build(spec: FmuSpec, dest_dir: Path) -> Path:
                 needsExecutionTool=True, canHandleVariableCommunicationStepSize=True)
         finally:
             sys.path.remove(str(tmp))
+            _forget_shipped_models()
     make_loadable_outside_python(Path(fmu))
     return Path(fmu)
 
@@ -75,3 +77,9 @@ def _runtime_models(folder: Path) -> Path:
         if module.name not in BUILD_TIME_ONLY_MODELS:
             shutil.copy2(module, folder / module.name)
     return folder
+
+
+def _forget_shipped_models():
+    """Drop ``gripforce_models`` imported from an earlier build's (deleted) temporary folder."""
+    for name in [m for m in sys.modules if m == SHIPPED_MODELS_NAME or m.startswith(SHIPPED_MODELS_NAME + ".")]:
+        del sys.modules[name]

@@ -7,6 +7,36 @@ from models.load_variables import PROFILE_CODES, load_variables
 
 from .builder import FMU_SRC, FmuSpec
 
+PLANT_STEP = 1e-3
+"""Internal step of the plant FMU [s]; its communication step must be a multiple of it."""
+
+
+def _plant_design_json() -> tuple[str, dict]:
+    import json
+
+    from models.design import plant_design
+    from models.parameters import bravo_defaults
+
+    design = plant_design(bravo_defaults(), dt=PLANT_STEP)
+    return json.dumps(design, allow_nan=True), design["analysis"]
+
+
+def _plant_intro(analysis: dict) -> list[str]:
+    joints = analysis["joints"]
+    bandwidths = ", ".join(f"{j['bandwidth']:.1f}" for j in joints) if joints and \
+        "bandwidth" in joints[0] else "see models/design.py"
+    return [
+        "Three Bravo-class joint drives (DC motor, gearbox r = 120 with direction-dependent efficiency, "
+        "Coulomb + viscous + Stribeck friction with stick at standstill) under cascaded P-position / "
+        "PI-velocity control, the jaw drive under squeeze-force control, and the arm statics "
+        "tau = J^T F + tau_g (weight minus buoyancy of the links when self_weight is true).",
+        f"Designed and discretised (ZOH) with python-control at build time; internal step {PLANT_STEP} s, "
+        "so the communication step must be a multiple of it. Position-loop bandwidths [rad/s]: "
+        f"{bandwidths}.",
+        "Input F: the wrench the end-effector exerts on the environment (same convention as "
+        "GripForceEstimator). The plant starts at rest in static equilibrium with the initial F.",
+    ]
+
 
 def fmu_specs() -> dict[str, FmuSpec]:
     return {
@@ -43,4 +73,19 @@ def fmu_specs() -> dict[str, FmuSpec]:
             table=load_variables(),
             ships_models=True,
         ),
+        "GripForcePlant": _plant_spec(),
     }
+
+
+def _plant_spec() -> FmuSpec:
+    from models.plant_variables import plant_variables
+
+    design_json, analysis = _plant_design_json()
+    return FmuSpec(
+        script=FMU_SRC / "grip_force_plant_fmu.py",
+        title="GripForcePlant: Bravo-class manipulator drive trains with controllers",
+        intro=_plant_intro(analysis),
+        table=plant_variables(),
+        ships_models=True,
+        extra_resources={"plant_design.json": design_json},
+    )

@@ -1,0 +1,102 @@
+"""FMU adapter: GripForcePlant, the manipulator's drive trains (3 joints + jaw) with controllers.
+
+Designed and discretised with python-control at build time (``models.design``); the FMU
+steps the exported matrices with floats (``models.drivetrain``, shipped as
+``gripforce_models``), reading the design from resources/plant_design.json.
+"""
+
+import base64
+import json
+import os
+import pickle
+
+import gripforce
+from gripforce.fmi_slave import TabledSlave
+from gripforce_models.drivetrain import DriveTrainPlant
+from gripforce_models.plant_variables import N, plant_variables, setpoint
+
+BUILT_WITH_CORE = "0.1.0"
+
+
+class GripForcePlant(TabledSlave):
+    author = "gripforce contributors"
+    license = "MIT"
+    version = BUILT_WITH_CORE
+    description = ("Bravo-class manipulator drive trains: DC motors, gearboxes with direction-dependent "
+                   "efficiency, Stribeck/stick friction, PI position/velocity control, jaw squeeze control, "
+                   "arm statics tau = J^T F + tau_g. Input F: the wrench the end-effector exerts on the environment.")
+    table = plant_variables()
+
+    def __init__(self, **kwargs):
+        if gripforce.__version__ != BUILT_WITH_CORE:
+            raise RuntimeError(f"GripForcePlant built with gripforce {BUILT_WITH_CORE}, process has "
+                               f"{gripforce.__version__}: use FMUs from one build")
+        super().__init__(**kwargs)
+        with open(os.path.join(self.resources, "plant_design.json"), encoding="utf-8") as f:
+            self.design = json.load(f)
+        self.dt = self.design["dt"]
+        self.plant = None
+        self.output_vrs = {name: self.vr[name] for name in (v.name for v in self.table if v.causality == "output")}
+
+    def _wrench(self):
+        return [self.values[self.vr[n]] for n in ("F_x", "F_y", "M_z")]
+
+    def exit_initialization_mode(self):
+        problems = self.parameter_problems()
+        if problems:
+            for problem in problems:
+                self.log_error(f"{self.instance_name}: {problem}")
+            return
+        p = self.named_values("parameter")
+        design = self.design
+        if not p["self_weight"]:
+            arm = dict(design["arm"], link_masses=[0.0] * N, link_volumes=[0.0] * N)
+            design = dict(design, arm=arm)
+        self.plant = DriveTrainPlant(design, friction=p["friction"],
+                                     directional_efficiency=p["directional_efficiency"])
+        self.q_start = [p[f"q_start[{i}]"] for i in range(1, N + 1)]
+        self.q_end = [p[f"q_end[{i}]"] for i in range(1, N + 1)]
+        self.move = (p["t_move_start"], p["t_move_duration"])
+        self.squeeze_ref = p["squeeze_ref"]
+        self._publish(self.plant.set_equilibrium(self.q_start, self._wrench(), self.squeeze_ref))
+
+    def do_step(self, current_time, step_size):
+        if self.plant is None:
+            self.log_error(f"{self.instance_name}: not initialized (invalid parameters)")
+            return False
+        n = round(step_size / self.dt)
+        if n < 1 or abs(n * self.dt - step_size) > 1e-9 * self.dt:
+            self.log_error(f"{self.instance_name}: step size {step_size!r} s is not a multiple of the plant's "
+                           f"internal step {self.dt} s")
+            return False
+        wrench = self._wrench()
+        if not all(w == w and abs(w) < 1e9 for w in wrench):
+            self.log_error(f"{self.instance_name}: input wrench {wrench!r} is not finite")
+            return False
+        for k in range(1, n + 1):
+            q_ref = setpoint(current_time + k * self.dt, self.q_start, self.q_end, *self.move)
+            outputs = self.plant.step(q_ref, self.squeeze_ref, wrench)
+        self._publish(outputs)
+        return True
+
+    def _publish(self, out):
+        values, vr = self.values, self.output_vrs
+        for i in range(N):
+            values[vr[f"q[{i + 1}]"]] = out.q[i]
+            values[vr[f"qd[{i + 1}]"]] = out.qd[i]
+            values[vr[f"I[{i + 1}]"]] = out.current[i]
+            values[vr[f"V[{i + 1}]"]] = out.voltage[i]
+            values[vr[f"tau_load[{i + 1}]"]] = out.load_torque[i]
+            values[vr[f"tau_f[{i + 1}]"]] = out.friction_torque[i]
+        values[vr["I_jaw"]] = out.current_jaw
+        values[vr["F_g_true"]] = out.squeeze_force
+        values[vr["x_jaw"]] = out.jaw_position
+
+    def internal_state(self):
+        settings = (self.plant, getattr(self, "q_start", None), getattr(self, "q_end", None),
+                    getattr(self, "move", None), getattr(self, "squeeze_ref", None))
+        return {"pickle": base64.b64encode(pickle.dumps(settings)).decode("ascii")}
+
+    def restore_internal_state(self, state):
+        self.plant, self.q_start, self.q_end, self.move, self.squeeze_ref = pickle.loads(
+            base64.b64decode(state["pickle"]))
