@@ -5,3 +5,4 @@ cd "$(dirname "$0")"
 bash bootstrap.sh
 .venv/bin/python build_fmu.py
 .venv/bin/python -m cosim.validate
+.venv/bin/python -m cosim run paper_static

@@ -179,10 +179,10 @@ def _split_by_component(parameters: dict[str, object], instances: dict[str, _Ins
 
 
 def write_csv(path: Path, result: np.ndarray):
-    """FMPy's CSV layout (quoted header, one row per communication point), written fast."""
+    """FMPy's CSV layout (quoted header, one row per communication point, Booleans as 0/1), written fast."""
     names = result.dtype.names
     with open(path, "w") as out:
         out.write(",".join(f'"{n}"' for n in names) + "\n")
         columns = [result[n].tolist() for n in names]
         for row in zip(*columns):
-            out.write(",".join(repr(v) if isinstance(v, float) else str(v) for v in row) + "\n")
+            out.write(",".join(repr(v) if isinstance(v, float) else str(int(v)) for v in row) + "\n")

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Optional
 
 import numpy as np
@@ -38,6 +38,8 @@ class Summary:
     """First time after start-up the estimator reports the grip not secure [s]."""
     detection_delay: Optional[float]
     """slip_alarm - slip_onset [s]; negative: the alarm came before the slip (early warning)."""
+    discarded: dict = field(default_factory=dict)
+    """Steps each component discarded (fmi2Discard: it refused its inputs and held its outputs)."""
 
     def rows(self) -> list[tuple[str, str]]:
         def fmt(value, unit, spec=".4g"):
@@ -51,11 +53,12 @@ class Summary:
             ("slip onset (truth)", fmt(self.slip_onset, "s")),
             ("slip alarm (grip_secure false)", fmt(self.slip_alarm, "s")),
             ("detection delay", fmt(self.detection_delay, "s", "+.4g")),
+            ("discarded steps", ", ".join(f"{c}: {n}" for c, n in self.discarded.items()) or "none"),
         ]
 
 
 def summarize(result: np.ndarray, signals: Signals = Signals(), steady_fraction: float = 0.2,
-              settle_time: float = 0.0, band_tolerance: float = 1e-9) -> Summary:
+              settle_time: float = 0.0, band_tolerance: float = 1e-9, discarded: Optional[dict] = None) -> Summary:
     """Figures over samples with time >= settle_time [s] (the start-up transient excluded)."""
     time = result["time"]
     window = time >= settle_time
@@ -78,6 +81,7 @@ def summarize(result: np.ndarray, signals: Signals = Signals(), steady_fraction:
         slip_onset=onset,
         slip_alarm=alarm,
         detection_delay=None if onset is None or alarm is None else alarm - onset,
+        discarded=dict(discarded or {}),
     )
 
 

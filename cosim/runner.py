@@ -48,6 +48,7 @@ def scenario_parameters(scenario: Scenario, fmus: dict[str, Path]) -> dict[str, 
 
 
 def run(scenario: Scenario, fmus: dict[str, Path], progress: bool = False) -> tuple[np.ndarray, Summary]:
+    """Co-simulate ``scenario``; steps a component discarded are counted in the summary."""
     simulation = CoSimulation(grip_force_system(), fmus, scenario_parameters(scenario, fmus),
                               step_size=scenario.step_size, stop_time=scenario.stop_time)
     if progress:
@@ -58,7 +59,10 @@ def run(scenario: Scenario, fmus: dict[str, Path], progress: bool = False) -> tu
             result = simulation.run(progress=lambda k: bar.update(1))
     else:
         result = simulation.run()
-    return result, summarize(result, settle_time=scenario.settle_time)
+    discarded: dict[str, int] = {}
+    for _, component in simulation.discards:
+        discarded[component] = discarded.get(component, 0) + 1
+    return result, summarize(result, settle_time=scenario.settle_time, discarded=discarded)
 
 
 def write_outputs(scenario: Scenario, result: np.ndarray, summary: Summary, out_dir: Path) -> tuple[Path, Path]:
