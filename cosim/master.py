@@ -6,7 +6,8 @@ earlier component carries that component's output at the end of the same macro s
 delay), and a connection from a later component (a feedback) carries the previous step's
 value: a one-step delay, which the system names (``System.delayed_connections``).
 
-Time is ``start_time + k * step_size`` for integer k (no accumulated floating time). Start
+Time is ``t_segment + k * step_size`` for integer k within each constant-step segment (no
+accumulated floating time); a step-size change starts a new segment. Start
 values come from each FMU's model description; parameters given to the master override them.
 Per component and step there is one batched getReal/getInteger/getBoolean and one setReal.
 """
@@ -22,6 +23,7 @@ from fmpy import extract, read_model_description
 from fmpy.fmi1 import FMICallException
 from fmpy.fmi2 import FMU2Slave, fmi2Discard
 
+from .faults import SensorFault
 from .system import System
 
 _NUMPY_TYPES = {"Real": np.float64, "Integer": np.int64, "Boolean": np.bool_}
@@ -50,6 +52,7 @@ class _Instance:
         self.values: dict[str, list] = {t: [] for t in _NUMPY_TYPES}
         self.input_refs: list[int] = []
         self.input_sources: list[tuple["_Instance", str, int]] = []
+        self.input_faults: list[tuple[int, SensorFault]] = []
 
     def typed(self, name: str, value):
         kind = self.variables[name].type
@@ -74,27 +77,38 @@ class _Instance:
         self.values["Integer"] = slave.getInteger(refs["Integer"]) if refs["Integer"] else []
         self.values["Boolean"] = slave.getBoolean(refs["Boolean"]) if refs["Boolean"] else []
 
-    def apply_inputs(self):
+    def apply_inputs(self, time: float):
+        """Set the inputs from their sources (time [s]: the communication point, for faults)."""
         if self.input_refs:
-            self.slave.setReal(self.input_refs, [src.values["Real"][k] for src, _, k in self.input_sources])
+            values = [src.values["Real"][k] for src, _, k in self.input_sources]
+            for position, fault in self.input_faults:
+                values[position] = fault.apply(time, values[position])
+            self.slave.setReal(self.input_refs, values)
 
 
 class CoSimulation:
     """Run ``system`` with the given FMUs (model identifier -> .fmu path)."""
 
     def __init__(self, system: System, fmus: dict[str, Path], parameters: dict[str, object],
-                 step_size: float, stop_time: float, start_time: float = 0.0):
-        if step_size <= 0.0 or stop_time <= start_time:
-            raise ValueError(f"need step_size > 0 and stop_time > start_time, got {step_size}, {stop_time}")
-        self.system, self.step_size, self.start_time = system, step_size, start_time
-        self.n_steps = int(round((stop_time - start_time) / step_size))
-        if abs(self.n_steps * step_size - (stop_time - start_time)) > 1e-9 * max(1.0, stop_time):
-            raise ValueError(f"stop_time - start_time = {stop_time - start_time} is not a multiple of {step_size}")
+                 step_size: float, stop_time: float, start_time: float = 0.0,
+                 step_changes: Optional[list[tuple[float, float]]] = None,
+                 faults: Optional[list[SensorFault]] = None):
+        """``step_changes``: [(time [s], new step size [s])] in time order; ``faults`` on connected inputs."""
+        self.system, self.start_time, self.stop_time = system, start_time, stop_time
+        self.points = _communication_points(start_time, stop_time, [(start_time, step_size)] + list(step_changes or []))
+        self.n_steps = len(self.points)
         unzipped = {model: extract(str(path)) for model, path in fmus.items()}
         self.instances = [_Instance(c.name, fmus[c.model], unzipped[c.model]) for c in system.components]
         self.by_name = {i.name: i for i in self.instances}
         self.parameters = _split_by_component(parameters, self.by_name)
         self._wire()
+        for fault in faults or []:
+            component, variable = fault.target.split(".", 1)
+            target = self.by_name[component]
+            ref = target.variables[variable].valueReference
+            if ref not in target.input_refs:
+                raise KeyError(f"fault target {fault.target!r} is not a connected input")
+            target.input_faults.append((target.input_refs.index(ref), fault))
 
     def _wire(self):
         for connection in self.system.connections:
@@ -120,14 +134,13 @@ class CoSimulation:
     def initialize(self):
         for inst in self.instances:
             inst.slave.instantiate()
-            inst.slave.setupExperiment(startTime=self.start_time,
-                                       stopTime=self.start_time + self.n_steps * self.step_size)
+            inst.slave.setupExperiment(startTime=self.start_time, stopTime=self.stop_time)
             inst.slave.enterInitializationMode()
             inst.set_values(self.parameters.get(inst.name, {}))
         for inst in self.instances:
             inst.read_outputs()
         for inst in self.instances:
-            inst.apply_inputs()
+            inst.apply_inputs(self.start_time)
             inst.slave.exitInitializationMode()
             inst.read_outputs()
 
@@ -142,12 +155,10 @@ class CoSimulation:
         result = np.zeros(self.n_steps + 1, dtype=self.columns())
         self.initialize()
         result[0] = self._row(self.start_time)
-        h, t0 = self.step_size, self.start_time
         try:
-            for k in range(self.n_steps):
-                time = t0 + k * h
+            for k, (time, h, next_time) in enumerate(self.points):
                 for inst in self.instances:
-                    inst.apply_inputs()
+                    inst.apply_inputs(time)
                     try:
                         inst.slave.doStep(currentCommunicationPoint=time, communicationStepSize=h)
                     except FMICallException as error:
@@ -155,7 +166,7 @@ class CoSimulation:
                             raise
                         self.discards.append((time, inst.name))
                     inst.read_outputs()
-                result[k + 1] = self._row(t0 + (k + 1) * h)
+                result[k + 1] = self._row(next_time)
                 if progress is not None:
                     progress(k + 1)
         finally:
@@ -166,6 +177,22 @@ class CoSimulation:
         for inst in self.instances:
             inst.slave.terminate()
             inst.slave.freeInstance()
+
+
+def _communication_points(start: float, stop: float, schedule: list[tuple[float, float]]):
+    """[(t_k, h_k, t_k+1)]: within each constant-step segment t = t_segment + j h, j an integer."""
+    points = []
+    for index, (segment_start, h) in enumerate(schedule):
+        segment_end = schedule[index + 1][0] if index + 1 < len(schedule) else stop
+        if h <= 0.0 or segment_end <= segment_start:
+            raise ValueError(f"step schedule {schedule}: steps must be > 0 and change times increasing")
+        count = int(round((segment_end - segment_start) / h))
+        if abs(count * h - (segment_end - segment_start)) > 1e-9 * max(1.0, abs(segment_end)):
+            raise ValueError(f"segment [{segment_start}, {segment_end}] s is not a multiple of the step {h} s")
+        for j in range(count):
+            points.append((segment_start + j * h, h,
+                           segment_end if j == count - 1 else segment_start + (j + 1) * h))
+    return points
 
 
 def _split_by_component(parameters: dict[str, object], instances: dict[str, _Instance]) -> dict[str, dict]:

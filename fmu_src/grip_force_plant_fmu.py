@@ -9,6 +9,7 @@ import base64
 import json
 import os
 import pickle
+import random
 
 import gripforce
 from gripforce.fmi_slave import TabledSlave
@@ -58,6 +59,8 @@ class GripForcePlant(TabledSlave):
         self.q_end = [p[f"q_end[{i}]"] for i in range(1, N + 1)]
         self.move = (p["t_move_start"], p["t_move_duration"])
         self.squeeze_ref = p["squeeze_ref"]
+        self.noise = p["current_noise"]
+        self.rng = random.Random(p["noise_seed"])
         self._publish(self.plant.set_equilibrium(self.q_start, self._wrench(), self.squeeze_ref))
 
     def do_step(self, current_time, step_size):
@@ -79,24 +82,28 @@ class GripForcePlant(TabledSlave):
         self._publish(outputs)
         return True
 
+    def _measured(self, current):
+        return current + self.rng.gauss(0.0, self.noise) if self.noise > 0.0 else current
+
     def _publish(self, out):
         values, vr = self.values, self.output_vrs
         for i in range(N):
             values[vr[f"q[{i + 1}]"]] = out.q[i]
             values[vr[f"qd[{i + 1}]"]] = out.qd[i]
-            values[vr[f"I[{i + 1}]"]] = out.current[i]
+            values[vr[f"I[{i + 1}]"]] = self._measured(out.current[i])
             values[vr[f"V[{i + 1}]"]] = out.voltage[i]
             values[vr[f"tau_load[{i + 1}]"]] = out.load_torque[i]
             values[vr[f"tau_f[{i + 1}]"]] = out.friction_torque[i]
-        values[vr["I_jaw"]] = out.current_jaw
+        values[vr["I_jaw"]] = self._measured(out.current_jaw)
         values[vr["F_g_true"]] = out.squeeze_force
         values[vr["x_jaw"]] = out.jaw_position
 
     def internal_state(self):
         settings = (self.plant, getattr(self, "q_start", None), getattr(self, "q_end", None),
-                    getattr(self, "move", None), getattr(self, "squeeze_ref", None))
+                    getattr(self, "move", None), getattr(self, "squeeze_ref", None),
+                    getattr(self, "noise", 0.0), getattr(self, "rng", None))
         return {"pickle": base64.b64encode(pickle.dumps(settings)).decode("ascii")}
 
     def restore_internal_state(self, state):
-        self.plant, self.q_start, self.q_end, self.move, self.squeeze_ref = pickle.loads(
+        self.plant, self.q_start, self.q_end, self.move, self.squeeze_ref, self.noise, self.rng = pickle.loads(
             base64.b64decode(state["pickle"]))
