@@ -25,18 +25,26 @@ class GripForceLoad(TabledSlave):
         super().__init__(**kwargs)
         self.profile = None
         self.onset = float("inf")
-        self.start_time = 0.0
+        self.time = 0.0
         self.outputs = [self.vr[n] for n in ("F_x", "F_y", "M_z", "W_true")]
         self.slipping_vr = self.vr["slipping"]
 
     def setup_experiment(self, start_time, stop_time, tolerance):
-        self.start_time = start_time
+        self.time = start_time
+
+    def get_real(self, vrs):
+        """Outputs follow the parameters at once, also in initialization mode (for masters that
+        propagate initial values, such as libcosim)."""
+        if self.parameters_changed:
+            self._evaluate(self.time)
+        return super().get_real(vrs)
 
     def exit_initialization_mode(self):
-        self._evaluate(self.start_time)
+        self._evaluate(self.time)
 
     def do_step(self, current_time, step_size):
-        return self._evaluate(current_time + step_size)
+        self.time = current_time + step_size
+        return self._evaluate(self.time)
 
     def _evaluate(self, time):
         if self.parameters_changed:

@@ -8,6 +8,7 @@ Stdlib only: shipped inside the FMU.
 from __future__ import annotations
 
 import dataclasses
+import functools
 
 from gripforce.field_docs import field_docs
 from gripforce.fmi_variables import Variable
@@ -18,7 +19,11 @@ PROFILE_CODES = {code: name for code, name in enumerate(LOAD_PROFILES, start=1)}
 """Value of the ``profile`` parameter -> registry name of the load profile."""
 
 
-def load_variables() -> list[Variable]:
+@functools.lru_cache(maxsize=None)
+def _cached_table() -> tuple[Variable, ...]:
+    """Built once per process: it reads the profiles' source, which a host may delete after the
+    first instantiation (FMPy and libcosim remove their extraction folders), and pythonfmu
+    re-imports the FMU script at every instantiation, where a failing import crashes the host."""
     listing = ", ".join(f"{code} = {name}" for code, name in PROFILE_CODES.items())
     table = [Variable("profile", "parameter", "Integer", f"Load profile: {listing}", 1,
                       min=1, max=len(PROFILE_CODES))]
@@ -37,7 +42,11 @@ def load_variables() -> list[Variable]:
                  group="force"),
         Variable("slipping", "output", "Boolean", "The sample slips or is lost (from the slip onset on)", False),
     ]
-    return table
+    return tuple(table)
+
+
+def load_variables() -> list[Variable]:
+    return list(_cached_table())
 
 
 def make_profile(values: dict):
