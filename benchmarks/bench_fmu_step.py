@@ -37,7 +37,7 @@ from fmpy.fmi2 import FMU2Slave  # noqa: E402
 
 PASS_THROUGH_TEMPLATE = '''
 """Benchmark reference: copies its {n_in} Real inputs to {n_real} Real, {n_int} Integer, {n_bool} Boolean outputs."""
-from pythonfmu import Fmi2Causality, Fmi2Slave, Real, Integer, Boolean
+from pythonfmu import Fmi2Causality, Fmi2Slave, Fmi2Variability, Real, Integer, Boolean
 
 N_IN, N_REAL, N_INT, N_BOOL = {n_in}, {n_real}, {n_int}, {n_bool}
 
@@ -56,10 +56,12 @@ class {class_name}(Fmi2Slave):
             self.register_variable(Real(f"y{{i}}", causality=Fmi2Causality.output))
         for i in range(N_INT):
             setattr(self, f"k{{i}}", 0)
-            self.register_variable(Integer(f"k{{i}}", causality=Fmi2Causality.output))
+            self.register_variable(Integer(f"k{{i}}", causality=Fmi2Causality.output,
+                                           variability=Fmi2Variability.discrete))
         for i in range(N_BOOL):
             setattr(self, f"b{{i}}", False)
-            self.register_variable(Boolean(f"b{{i}}", causality=Fmi2Causality.output))
+            self.register_variable(Boolean(f"b{{i}}", causality=Fmi2Causality.output,
+                                           variability=Fmi2Variability.discrete))
 {batched}
     def do_step(self, current_time, step_size):
 {copy}

@@ -3,6 +3,10 @@
 The equations live in ``gripforce.estimator``; the interface in
 ``gripforce.estimator_variables``. This adapter only moves values between the two, checks
 them, and turns bad input into fmi2Discard with a log message instead of an exception.
+
+Steps run ``estimator.compile_estimate``: the estimator's equations, traced once per arm and
+parameter structure into straight-line code that gives bit for bit what ``estimator.estimate``
+gives (the parameter values are its argument, so changing a tunable costs nothing).
 """
 
 import gripforce
@@ -33,6 +37,19 @@ class GripForceEstimator(TabledSlave):
                           [vr[f"I[{i + 1}]"] for i in range(N)], vr["I_jaw"])
         self.output_vrs = [(v.name, vr[v.name]) for v in self.table if v.causality == "output"]
         self.status_vr = vr["status"]
+        # Hot path: the inputs by one itemgetter, the outputs by one slice. (Imported here, not at the
+        # top: pythonfmu recompiles and re-runs this script at every instantiation and inspects every
+        # class it defines or imports, so the script is kept lean.)
+        from operator import itemgetter
+
+        self._get_inputs = itemgetter(*self.input_vrs[0], *self.input_vrs[1], *self.input_vrs[2], vr["I_jaw"])
+        output_refs = [ref for _, ref in self.output_vrs]
+        self._output_slice = (slice(output_refs[0], output_refs[-1] + 1)
+                              if output_refs == list(range(output_refs[0], output_refs[-1] + 1)) else None)
+        self._output_names = tuple(name for name, _ in self.output_vrs)
+        self._status_index = self._output_names.index("status")
+        self.compiled = None
+        self.parameter_vector = None
         self.params = None
         self.arm = None
         self.problems_reported = ()
@@ -63,6 +80,13 @@ class GripForceEstimator(TabledSlave):
             return
         self.params = estimator_parameters(values)
         self.arm = arm_config.make_arm(values)
+        try:
+            self.compiled = estimator.compiled_estimate(self.params, self.arm, self._output_names,
+                                                        [values[v.name] for v in arm_config.arm_parameters()])
+        except Exception as error:  # never fatal: step the reference implementation instead
+            self.log_warning(f"{self.instance_name}: tracing the estimator failed ({error!r})")
+            self.compiled = self._uncompiled
+        self.parameter_vector = self.params.vector()
         self.qd_max = values["qd_max"]
         self.freeze_steps = values["freeze_steps"]
 
@@ -83,22 +107,26 @@ class GripForceEstimator(TabledSlave):
                 self.values[vr] = self.table[vr].start
             return self._hold(status.INVALID_PARAMETER)
         values = self.values
-        q_vr, qd_vr, i_vr, jaw_vr = self.input_vrs
-        q = [values[v] for v in q_vr]
-        qd = [values[v] for v in qd_vr]
-        currents = [values[v] for v in i_vr]
-        current_jaw = values[jaw_vr]
+        inputs = self._get_inputs(values)
+        q, qd, currents, current_jaw = inputs[:N], inputs[N:2 * N], inputs[2 * N:3 * N], inputs[3 * N]
         problems = estimator.input_problems(q, qd, currents, current_jaw, self.params, self.qd_max)
         if problems:
             self._report([f"input {name} = {value!r}: {reason}" for name, value, reason in problems])
             return self._hold(status.INVALID_INPUT)
         self.problems_reported = ()
 
-        result = estimator.estimate(q, qd, currents, current_jaw, self.params, self.arm)
-        for name, vr in self.output_vrs:
-            values[vr] = result[name]
-        values[self.status_vr] = result["status"] | self._sensor_flags(currents + [current_jaw], step_size)
+        outputs = self.compiled(q, qd, currents, current_jaw, self.parameter_vector)
+        if self._output_slice is not None:
+            values[self._output_slice] = outputs
+        else:
+            for (_, vr), value in zip(self.output_vrs, outputs):
+                values[vr] = value
+        values[self.status_vr] = outputs[self._status_index] | self._sensor_flags(inputs[2 * N:], step_size)
         return True
+
+    def _uncompiled(self, q, qd, current, current_jaw, parameters):
+        result = estimator.estimate(q, qd, current, current_jaw, self.params, self.arm)
+        return tuple(result[name] for name in self._output_names)
 
     def _sensor_flags(self, currents, step_size):
         flags = 0
