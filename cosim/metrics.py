@@ -58,8 +58,12 @@ class Summary:
 
 
 def summarize(result: np.ndarray, signals: Signals = Signals(), steady_fraction: float = 0.2,
-              settle_time: float = 0.0, band_tolerance: float = 1e-9, discarded: Optional[dict] = None) -> Summary:
-    """Figures over samples with time >= settle_time [s] (the start-up transient excluded)."""
+              settle_time: float = 0.0, band_tolerance: float = 1e-3, discarded: Optional[dict] = None) -> Summary:
+    """Figures over samples with time >= settle_time [s] (the start-up transient excluded).
+
+    The truth counts as inside [W_min, W_max] within ``band_tolerance`` [N] (1 mN: a joint that
+    creeps at 1e-7 rad/s after a sample is lost leaves W_min a few micronewtons above zero).
+    """
     time = result["time"]
     window = time >= settle_time
     truth, estimate = result[signals.truth][window], result[signals.estimate][window]

@@ -37,7 +37,8 @@ def matching_estimator_parameters(design: dict, self_weight: bool) -> dict[str, 
         values[f"V_link[{i}]"] = arm["link_volumes"][i - 1] if self_weight else 0.0
     values["rho_water"] = arm["rho_water"]
     jaw = design["jaw"]
-    values.update({"k_t_jaw": jaw["k_t"], "r_jaw": jaw["r"], "eta_jaw": jaw["eta"], "G_jaw": jaw["G"]})
+    values.update({"k_t_jaw": jaw["k_t"], "r_jaw": jaw["r"], "eta_jaw": jaw["eta"], "G_jaw": jaw["G"],
+                   "tau_c_jaw": jaw["tau_c"]})
     values["qd_standstill"] = max(joint["v_stick"] for joint in design["joints"]) * 10.0
     return values
 

@@ -254,7 +254,8 @@ def sensor_flags(log: Log, values: dict, valid: np.ndarray, steps: np.ndarray) -
     stepped = rows[rows > 0]  # the first row is the initialisation: no step size
     if stepped.size > 1:
         step = steps[stepped]
-        changed = step[1:] != step[:-1]
+        changed = np.abs(step[1:] - step[:-1]) > status.STEP_SIZE_TOLERANCE * np.maximum(np.abs(step[1:]),
+                                                                                       np.abs(step[:-1]))
         flags[stepped[1:][changed]] |= status.STEP_SIZE_CHANGED
     return flags
 

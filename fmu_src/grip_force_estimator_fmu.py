@@ -137,7 +137,7 @@ class GripForceEstimator(TabledSlave):
         if 0 < self.freeze_steps <= max(unchanged):
             flags |= status.SENSOR_FROZEN
         if step_size is not None:
-            if self.last_step_size is not None and step_size != self.last_step_size:
+            if self.last_step_size is not None and status.step_size_changed(self.last_step_size, step_size):
                 flags |= status.STEP_SIZE_CHANGED
             self.last_step_size = step_size
         return flags

@@ -57,8 +57,16 @@ def test_friction_eq_10_moving_and_at_standstill():
     assert estimator.friction_torque(0.2, 3.0, 0.5, 0.005) == pytest.approx(3.1)
     assert estimator.friction_torque(-0.2, 3.0, 0.5, 0.005) == pytest.approx(-3.1)
     assert estimator.friction_torque(0.001, 3.0, 0.5, 0.005) == 0.0
-    assert estimator.friction_band(0.001, 4.0, 0.005) == 4.0
-    assert estimator.friction_band(0.2, 4.0, 0.005) == 0.0
+
+def test_torque_interval_at_standstill_and_while_moving():
+    r, eta, tau_c, tau_s = 100.0, 0.8, 3.0, 4.0
+    tau_m = 0.5  # eta r tau_m = 40 N.m, r tau_m / eta = 62.5 N.m
+    below, above = estimator.torque_interval(tau_m, 0.001, r, eta, tau_c, tau_s, 0.005)
+    assert (below, above) == pytest.approx((4.0, 4.0 + 22.5))
+    below, above = estimator.torque_interval(-tau_m, 0.0, r, eta, tau_c, tau_s, 0.005)
+    assert (below, above) == pytest.approx((4.0 + 22.5, 4.0))
+    assert estimator.torque_interval(tau_m, 0.2, r, eta, tau_c, tau_s, 0.005) == pytest.approx((1.0, 0.0))
+    assert estimator.torque_interval(tau_m, -0.2, r, eta, tau_c, tau_s, 0.005) == pytest.approx((0.0, 1.0))
 
 
 def test_paper_torques_map_to_paper_force_and_required_grip():
@@ -112,16 +120,38 @@ def test_load_interval_bounds_are_tight_against_brute_force():
         assert w_max == pytest.approx(max(norm(s) for s in corners), rel=1e-12)
 
 
-def test_static_interval_contains_every_load_the_friction_band_allows():
+def test_static_interval_contains_every_load_a_resting_joint_allows():
+    """At rest the gear passes e r tau_m for any e in [eta, 1/eta] and the joint holds +-tau_s."""
     p = params()
     jac = ARM.jacobian(paper.Q_RAD)
     rng = np.random.default_rng(3)
-    true_force = np.array([20.0, -60.0])
-    for _ in range(200):
-        held = rng.uniform(-1, 1, 3) * np.array(p.tau_s)
-        tau_joint = np.array(jac[:2]).T @ true_force + held
-        currents = [tau_joint[i] / (p.eta[i] * p.r[i] * p.k_t[i]) for i in range(3)]
-        out = estimator.estimate(paper.Q_RAD, [0.0] * 3, currents, 0.0, p, ARM)
+    for true_force in (np.array([20.0, -60.0]), np.array([0.0, -100.0]), np.array([-35.0, 10.0])):
+        for _ in range(300):
+            held = rng.uniform(-1, 1, 3) * np.array(p.tau_s)
+            transmission = rng.uniform(np.array(p.eta), 1.0 / np.array(p.eta))
+            tau_true = np.array(jac[:2]).T @ true_force
+            tau_m = (tau_true + held) / (transmission * np.array(p.r))
+            currents = [tau_m[i] / p.k_t[i] for i in range(3)]
+            out = estimator.estimate(paper.Q_RAD, [0.0] * 3, currents, 0.0, p, ARM)
+            assert out["W_min"] - 1e-9 <= np.linalg.norm(true_force) <= out["W_max"] + 1e-9
+
+
+def test_moving_interval_contains_every_stribeck_friction():
+    p = params(**{f"tau_s[{i}]": 12.0 for i in (1, 2, 3)})
+    jac = ARM.jacobian(paper.Q_RAD)
+    rng = np.random.default_rng(4)
+    true_force = np.array([15.0, -70.0])
+    qd = [0.05, -0.1, 0.2]
+    for _ in range(300):
+        u = rng.uniform(0, 1, 3)
+        tau_joint = np.array(jac[:2]).T @ true_force
+        currents = []
+        for i in range(3):
+            friction = math.copysign(p.tau_c[i] + u[i] * (p.tau_s[i] - p.tau_c[i]), qd[i]) + p.b[i] * qd[i]
+            motor = tau_joint[i] + friction
+            tau_m = motor / (p.eta[i] * p.r[i]) if motor * qd[i] > 0 else motor * p.eta[i] / p.r[i]
+            currents.append(tau_m / p.k_t[i])
+        out = estimator.estimate(paper.Q_RAD, qd, currents, 0.0, p, ARM)
         assert out["W_min"] - 1e-9 <= np.linalg.norm(true_force) <= out["W_max"] + 1e-9
 
 
@@ -184,6 +214,8 @@ def test_jaw_channel_and_slip_margin():
     p = params()
     grip = estimator.jaw_squeeze_force(1.0, p.k_t_jaw, p.r_jaw, p.eta_jaw, p.G_jaw)
     assert grip == pytest.approx(12.0 * 0.7 * 39.27 * 0.209)
+    with_friction = estimator.jaw_squeeze_force(3.0, 0.209, 39.27, 0.7, 12.0, tau_c_jaw=3.102)
+    assert with_friction == pytest.approx(12.0 * (0.7 * 39.27 * 0.209 * 3.0 - 3.102))
     assert estimator.slip_margin(0.5, 200.0, 100.0) == pytest.approx(1.0)
     assert estimator.slip_margin(0.5, -50.0, 100.0) == 0.0
     assert estimator.slip_margin(0.5, 200.0, 0.0) == estimator.SLIP_MARGIN_CAP

@@ -215,7 +215,9 @@ def test_libcosim_is_the_master_delayed_one_step_per_connection(libcosim_osp, bu
         assert np.array_equal(tool, expected), column
     steps = np.array([h_k for _, h_k in libcosim_points(n, h)])
     flagged = (libcosim_osp["estimator.status"] & STEP_SIZE_CHANGED) != 0
-    assert 0 < np.count_nonzero(steps != h) and np.count_nonzero(flagged) > 0
+    # libcosim's nanosecond clock jitters the step by an ulp; the estimator's relative tolerance
+    # (status.STEP_SIZE_TOLERANCE) keeps that from counting as a step-size change.
+    assert np.count_nonzero(steps != h) > 0 and np.count_nonzero(flagged) == 0
 
 
 def test_libcosim_against_the_master_on_its_own_grid(libcosim_osp, built_fmus, scenario):

@@ -44,7 +44,7 @@ class EstimatorParameters:
 
     k_t [N.m/A], r [1], eta [1], tau_c [N.m] (Coulomb, while moving), tau_s [N.m] (static
     band half-width at standstill), b [N.m.s/rad], qd_standstill [rad/s], I_max [A] (sensor full scale), I_jaw_max [A],
-    mu [1], safety_factor [1], k_t_jaw [N.m/A], r_jaw [1], eta_jaw [1], G_jaw [1/m],
+    mu [1], safety_factor [1], k_t_jaw [N.m/A], r_jaw [1], eta_jaw [1], G_jaw [1/m], tau_c_jaw [N.m],
     finger normals n1, n2 (unit vectors in the tool frame) [1], link_net_weights [N],
     estimate_moment (use the full 3-row Jacobian), sigma_threshold [m], damping_max [m].
 
@@ -55,13 +55,14 @@ class EstimatorParameters:
     """
 
     def __init__(self, *, k_t, r, eta, tau_c, tau_s, b, qd_standstill, I_max, I_jaw_max, mu, safety_factor,
-                 k_t_jaw, r_jaw, eta_jaw, G_jaw, n1, n2, link_net_weights, estimate_moment,
+                 k_t_jaw, r_jaw, eta_jaw, G_jaw, tau_c_jaw, n1, n2, link_net_weights, estimate_moment,
                  sigma_threshold, damping_max):
         self.k_t, self.r, self.eta = tuple(k_t), tuple(r), tuple(eta)
         self.tau_c, self.tau_s, self.b = tuple(tau_c), tuple(tau_s), tuple(b)
         self.qd_standstill, self.I_max, self.I_jaw_max = qd_standstill, tuple(I_max), I_jaw_max
         self.mu, self.safety_factor = mu, safety_factor
         self.k_t_jaw, self.r_jaw, self.eta_jaw, self.G_jaw = k_t_jaw, r_jaw, eta_jaw, G_jaw
+        self.tau_c_jaw = tau_c_jaw
         self.n1, self.n2 = tuple(n1), tuple(n2)
         self.link_net_weights = tuple(link_net_weights)
         self.estimate_moment = bool(estimate_moment)
@@ -71,7 +72,7 @@ class EstimatorParameters:
         self.jaw_current_limit = ABSURD_CURRENT_FACTOR * I_jaw_max
 
     TRACED = ("k_t", "r", "eta", "tau_c", "tau_s", "b", "qd_standstill", "I_max", "I_jaw_max", "mu",
-              "safety_factor", "k_t_jaw", "r_jaw", "eta_jaw", "G_jaw", "n1", "n2", "link_net_weights",
+              "safety_factor", "k_t_jaw", "r_jaw", "eta_jaw", "G_jaw", "tau_c_jaw", "n1", "n2", "link_net_weights",
               "sigma_threshold", "damping_max")
     """The numbers :func:`compile_estimate`'s function takes at run time (``vector()``)."""
 
@@ -114,9 +115,21 @@ def friction_torque(qd, tau_c, b, qd_standstill, xp: Backend = SCALAR):
     return xp.where(abs(qd) >= qd_standstill, tau_c * xp.sign(qd) + b * qd, 0.0)
 
 
-def friction_band(qd, tau_s, qd_standstill, xp: Backend = SCALAR):
-    """Half-width [N.m] of the friction torque a joint may hold: tau_s at standstill, else 0."""
-    return xp.where(abs(qd) >= qd_standstill, 0.0, tau_s)
+def torque_interval(tau_m, qd, r, eta, tau_c, tau_s, qd_standstill, xp: Backend = SCALAR):
+    """How far the true effective torque may lie below and above the Eq. (10) estimate [N.m].
+
+    Returns (below, above), both >= 0. At standstill (|qd| < qd_standstill) the joint holds any
+    friction torque in [-tau_s, +tau_s], and the resting gear passes any joint torque between
+    eta r tau_m (Eq. 9, the point estimate) and r tau_m / eta (the back-driven value), since no
+    power flows to fix the direction. While the joint moves, the Stribeck friction against the
+    motion lies between tau_c (the point estimate) and the break-away tau_s.
+    """
+    moving = abs(qd) >= qd_standstill
+    gear_spread = tau_m * (r * (1.0 / eta - eta))
+    stribeck = tau_s - tau_c
+    below = xp.where(moving, xp.where(qd > 0.0, stribeck, 0.0), tau_s + xp.maximum(-gear_spread, 0.0))
+    above = xp.where(moving, xp.where(qd < 0.0, stribeck, 0.0), tau_s + xp.maximum(gear_spread, 0.0))
+    return below, above
 
 
 def damped_pseudoinverse_transpose(jacobian: list[list], sigma_threshold, damping_max, xp: Backend = SCALAR,
@@ -251,12 +264,15 @@ def finger_normal_forces(force, n1_tool, n2_tool, tool_angle, xp: Backend = SCAL
     return f_n1, f_n2, f_n1 + f_n2
 
 
-def jaw_squeeze_force(current_jaw, k_t_jaw, r_jaw, eta_jaw, G_jaw):
-    """Gripper actuator channel: F_g = G_jaw eta_jaw r_jaw k_t_jaw I_jaw [N] (Eqs. 8, 9, 11).
+def jaw_squeeze_force(current_jaw, k_t_jaw, r_jaw, eta_jaw, G_jaw, tau_c_jaw=0.0, xp: Backend = SCALAR):
+    """Gripper actuator channel: F_g = G_jaw (eta_jaw r_jaw k_t_jaw I_jaw - tau_c_jaw sign(I_jaw)) [N].
 
-    G_jaw [1/m] is the force per unit drive-output torque (2 pi / lead for a lead screw).
+    Eqs. (8), (9) for the jaw drive, then G_jaw [1/m], the force per unit drive-output torque
+    (2 pi / lead for a lead screw). tau_c_jaw [N.m] is the drive's Coulomb friction at its
+    output, which the motor overcame while the jaw closed and which the friction-locked jaw
+    keeps holding (0: the bare chain F_g = G_jaw eta_jaw r_jaw k_t_jaw I_jaw).
     """
-    return G_jaw * eta_jaw * r_jaw * k_t_jaw * current_jaw
+    return G_jaw * (current_jaw * (eta_jaw * r_jaw * k_t_jaw) - tau_c_jaw * xp.sign(current_jaw))
 
 
 def slip_margin(mu, grip_force, load, xp: Backend = SCALAR):
@@ -302,14 +318,17 @@ def estimate(q: Sequence, qd: Sequence, current: Sequence, current_jaw, p: Estim
     """
     n = arm.n_joints
     qd_standstill = p.qd_standstill
-    tau, tau_eff, band = [], [], []
+    tau, tau_eff, below, above = [], [], [], []
     saturated = abs(current_jaw) >= p.I_jaw_max
     for i in range(n):
         qd_i, current_i = qd[i], current[i]
-        tau_i = joint_torque(motor_torque(current_i, p.k_t[i]), qd_i, p.r[i], p.eta[i], qd_standstill, xp)
+        tau_m = motor_torque(current_i, p.k_t[i])
+        tau_i = joint_torque(tau_m, qd_i, p.r[i], p.eta[i], qd_standstill, xp)
         tau.append(tau_i)
         tau_eff.append(tau_i - friction_torque(qd_i, p.tau_c[i], p.b[i], qd_standstill, xp))
-        band.append(friction_band(qd_i, p.tau_s[i], qd_standstill, xp))
+        low, high = torque_interval(tau_m, qd_i, p.r[i], p.eta[i], p.tau_c[i], p.tau_s[i], qd_standstill, xp)
+        below.append(low)
+        above.append(high)
         saturated = saturated | (abs(current_i) >= p.I_max[i])
 
     if p.has_link_weights:  # Eq. (16): the load is what remains after the arm's own net weight
@@ -333,9 +352,11 @@ def estimate(q: Sequence, qd: Sequence, current: Sequence, current_jaw, p: Estim
     moment = wrench[n_force] if p.estimate_moment else 0.0 * f_x
 
     load = xp.sqrt(f_x * f_x + f_y * f_y)
-    w_min, w_max = load_interval(force_from_torque[:n_force], tau_load, band, xp, centre=(f_x, f_y))
+    box_centre = [t + 0.5 * (high - low) for t, low, high in zip(tau_load, below, above)]
+    box_half_width = [0.5 * (low + high) for low, high in zip(below, above)]
+    w_min, w_max = load_interval(force_from_torque[:n_force], box_centre, box_half_width, xp)
     f_n1, f_n2, f_n_sum = finger_normal_forces((f_x, f_y), p.n1, p.n2, sum(q), xp)
-    grip_force = jaw_squeeze_force(current_jaw, p.k_t_jaw, p.r_jaw, p.eta_jaw, p.G_jaw)
+    grip_force = jaw_squeeze_force(current_jaw, p.k_t_jaw, p.r_jaw, p.eta_jaw, p.G_jaw, p.tau_c_jaw, xp)
     margin = slip_margin(p.mu, grip_force, load, xp)
 
     return dict(zip(_output_names(n), (

@@ -67,6 +67,8 @@ def _parameters() -> list[Variable]:
               min=1e-3, max=1.0),
         _real("G_jaw", "parameter", "1/m", "Jaw force per unit drive-output torque, 2 pi / lead for a lead screw "
               "(assumption: 83 mm equivalent lever)", 12.0, min=1e-9, max=1e6),
+        _real("tau_c_jaw", "parameter", "N.m", "Jaw drive Coulomb friction at its output, held by the closed "
+              "jaw (0: bare chain; Bravo 7: 79 N.mm input x 39.27 = 3.10)", 0.0, min=0.0, max=1e4),
         _real("n1_x", "parameter", "1", "Finger 1 contact normal, tool-frame x component, Eq. (13)", 0.0,
               min=-1.0, max=1.0),
         _real("n1_y", "parameter", "1", "Finger 1 contact normal, tool-frame y component, Eq. (13)", 1.0,
@@ -143,6 +145,7 @@ def estimator_parameters(values: dict) -> EstimatorParameters:
         qd_standstill=values["qd_standstill"], I_max=gather(values, "I_max", N), I_jaw_max=values["I_jaw_max"],
         mu=values["mu"], safety_factor=values["safety_factor"],
         k_t_jaw=values["k_t_jaw"], r_jaw=values["r_jaw"], eta_jaw=values["eta_jaw"], G_jaw=values["G_jaw"],
+        tau_c_jaw=values["tau_c_jaw"],
         n1=(values["n1_x"], values["n1_y"]), n2=(values["n2_x"], values["n2_y"]),
         link_net_weights=link_net_weights(masses, volumes, values["rho_water"]),
         estimate_moment=values["estimate_moment"],

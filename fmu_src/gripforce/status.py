@@ -26,8 +26,16 @@ FLAGS = (
     (SENSOR_FROZEN, "SENSOR_FROZEN",
      "a current reading has not changed by a single bit for freeze_steps steps"),
     (STEP_SIZE_CHANGED, "STEP_SIZE_CHANGED",
-     "the communication step size differs from the previous step's"),
+     "the communication step size differs from the previous step's by more than 1e-9 relative"),
 )
+
+STEP_SIZE_TOLERANCE = 1e-9
+"""Relative difference below which two step sizes count as equal (masters that count time in
+integer nanoseconds, such as libcosim, jitter by one unit in the last place)."""
+
+
+def step_size_changed(previous: float, current: float) -> bool:
+    return abs(current - previous) > STEP_SIZE_TOLERANCE * max(abs(current), abs(previous))
 
 
 def describe(status: int) -> str:
