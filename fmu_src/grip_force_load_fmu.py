@@ -37,14 +37,23 @@ class GripForceLoad(TabledSlave):
         propagate initial values, such as libcosim)."""
         if self.parameters_changed:
             self._evaluate(self.time)
-        return super().get_real(vrs)
+        values = self.values  # TabledSlave.get_real without float(): pythonfmu's PyFloat_AsDouble
+        return [values[vr] for vr in vrs]  # gives the same double for every number held here
 
     def exit_initialization_mode(self):
         self._evaluate(self.time)
 
     def do_step(self, current_time, step_size):
-        self.time = current_time + step_size
-        return self._evaluate(self.time)
+        self.time = time = current_time + step_size
+        profile = self.profile
+        if self.parameters_changed or profile is None:
+            return self._evaluate(time)
+        sample = profile(time)  # _evaluate(time) with the profile up to date, written out
+        values = self.values
+        fx, fy, mz, w_true = self.outputs
+        values[fx], values[fy], values[mz], values[w_true] = sample.fx, sample.fy, sample.mz, sample.w_true
+        values[self.slipping_vr] = time >= self.onset
+        return True
 
     def _evaluate(self, time):
         if self.parameters_changed:

@@ -38,6 +38,20 @@ class GripForcePlant(TabledSlave):
         self.dt = self.design["dt"]
         self.plant = None
         self.output_vrs = {name: self.vr[name] for name in (v.name for v in self.table if v.causality == "output")}
+        vr = self.output_vrs
+        self._wrench_vrs = tuple(self.vr[n] for n in ("F_x", "F_y", "M_z"))
+        self._joint_vrs = tuple(tuple(vr[f"{name}[{i}]"] for name in ("q", "qd", "I", "V", "tau_load", "tau_f"))
+                                for i in range(1, N + 1))
+        """Per joint: value references of q, qd, I, V, tau_load, tau_f (the order _publish writes them)."""
+        self._jaw_vrs = (vr["I_jaw"], vr["F_g_true"], vr["x_jaw"])
+        self._q_ref_cache = [None, None]
+
+    def get_real(self, vrs):
+        """``TabledSlave.get_real`` without a ``float()`` per value: pythonfmu converts each with
+        ``PyFloat_AsDouble``, which gives the same double for every number the plant holds
+        (floats from its arithmetic and the FMI setters, numeric start values)."""
+        values = self.values
+        return [values[vr] for vr in vrs]
 
     def _wrench(self):
         return [self.values[self.vr[n]] for n in ("F_x", "F_y", "M_z")]
@@ -61,26 +75,42 @@ class GripForcePlant(TabledSlave):
         self.squeeze_ref = p["squeeze_ref"]
         self.noise = p["current_noise"]
         self.rng = random.Random(p["noise_seed"])
+        self._q_ref_cache = [None, None]
         self._publish(self.plant.set_equilibrium(self.q_start, self._wrench(), self.squeeze_ref))
 
     def do_step(self, current_time, step_size):
-        if self.plant is None:
+        plant = self.plant
+        if plant is None:
             self.log_error(f"{self.instance_name}: not initialized (invalid parameters)")
             return False
-        n = round(step_size / self.dt)
-        if n < 1 or abs(n * self.dt - step_size) > 1e-9 * self.dt:
+        dt = self.dt
+        n = round(step_size / dt)
+        if n < 1 or abs(n * dt - step_size) > 1e-9 * dt:
             self.log_error(f"{self.instance_name}: step size {step_size!r} s is not a multiple of the plant's "
                            f"internal step {self.dt} s")
             return False
-        wrench = self._wrench()
-        if not all(w == w and abs(w) < 1e9 for w in wrench):
+        values = self.values
+        f_x, f_y, m_z = wrench = [values[vr] for vr in self._wrench_vrs]
+        if not (f_x == f_x and abs(f_x) < 1e9 and f_y == f_y and abs(f_y) < 1e9 and m_z == m_z and abs(m_z) < 1e9):
             self.log_error(f"{self.instance_name}: input wrench {wrench!r} is not finite")
             return False
+        squeeze_ref = self.squeeze_ref
         for k in range(1, n + 1):
-            q_ref = setpoint(current_time + k * self.dt, self.q_start, self.q_end, *self.move)
-            outputs = self.plant.step(q_ref, self.squeeze_ref, wrench)
-        self._publish(outputs)
+            plant.advance(self._q_ref(current_time + k * dt), squeeze_ref, wrench)
+        self._publish_state()
         return True
+
+    def _q_ref(self, t):
+        """setpoint(t, ...); before the move and after it the setpoint is constant, so it is kept."""
+        t_start, duration = self.move
+        x = (t - t_start) / duration  # the first operation of setpoint()
+        regime = 0 if x <= 0.0 else (1 if x >= 1.0 else None)
+        if regime is None:
+            return setpoint(t, self.q_start, self.q_end, t_start, duration)
+        cached = self._q_ref_cache[regime]
+        if cached is None:  # blend is exactly 0 (x <= 0) or 1 (x >= 1) for every such t
+            cached = self._q_ref_cache[regime] = setpoint(t, self.q_start, self.q_end, t_start, duration)
+        return cached
 
     def _measured(self, current):
         return current + self.rng.gauss(0.0, self.noise) if self.noise > 0.0 else current
@@ -98,6 +128,25 @@ class GripForcePlant(TabledSlave):
         values[vr["F_g_true"]] = out.squeeze_force
         values[vr["x_jaw"]] = out.jaw_position
 
+    def _publish_state(self):
+        """:meth:`_publish` of the plant's current outputs, read from its state (no PlantOutputs built)."""
+        values, plant = self.values, self.plant
+        noisy = self.noise > 0.0
+        measured = self._measured
+        for (q, qd, current, voltage, load, friction), axis, v, tau in zip(
+                self._joint_vrs, plant.joints, plant.voltage, plant.load_torque):
+            values[q] = axis.angle
+            values[qd] = axis.speed
+            values[current] = measured(axis.current) if noisy else axis.current
+            values[voltage] = v
+            values[load] = tau
+            values[friction] = axis.friction_torque
+        jaw = plant.jaw
+        current_jaw, squeeze, position = self._jaw_vrs
+        values[current_jaw] = measured(jaw.current) if noisy else jaw.current
+        values[squeeze] = plant.contact_force()
+        values[position] = jaw.angle / plant.G
+
     def internal_state(self):
         settings = (self.plant, getattr(self, "q_start", None), getattr(self, "q_end", None),
                     getattr(self, "move", None), getattr(self, "squeeze_ref", None),
@@ -107,3 +156,4 @@ class GripForcePlant(TabledSlave):
     def restore_internal_state(self, state):
         self.plant, self.q_start, self.q_end, self.move, self.squeeze_ref, self.noise, self.rng = pickle.loads(
             base64.b64decode(state["pickle"]))
+        self._q_ref_cache = [None, None]

@@ -31,10 +31,11 @@ Controllers run once per step dt with the measurements at the step start (no ext
 from __future__ import annotations
 
 import json
+import math
 from typing import NamedTuple, Sequence
 
 from .arm_statics import ArmStatics
-from .friction import breaks_away, sliding_friction
+from .friction import breaks_away
 
 SCHEMA = "models.drivetrain/1"
 
@@ -64,10 +65,15 @@ class DiscretePI:
 
     def step(self, error: float) -> float:
         """Output u for error e, then advance the state."""
-        raw = self.c * self.state + self.d * error
-        out = raw if self.limit is None else _clip(raw, self.limit)
-        if out == raw or (raw - out) * (self.c * self.b * error) < 0.0:
-            self.state = self.a * self.state + self.b * error
+        state, c = self.state, self.c
+        raw = c * state + self.d * error
+        limit = self.limit
+        if limit is None:
+            out = raw
+        else:  # _clip(raw, limit), inlined
+            out = limit if raw > limit else (-limit if raw < -limit else raw)
+        if out == raw or (raw - out) * (c * self.b * error) < 0.0:
+            self.state = self.a * state + self.b * error
         return out
 
     def preset(self, output: float) -> None:
@@ -100,6 +106,28 @@ class DriveAxis:
         self.direction = 0.0
         self.friction_torque = 0.0
         """Friction torque on the output [N.m] over the last substep (stuck: eta r k_t I - tau_load)."""
+        self._constants()
+
+    def _constants(self) -> tuple:
+        """The substep's constants as one tuple, derived once from the attributes set in ``__init__``.
+
+        Each product below is the leading factor of the expression it replaces, evaluated the
+        same way (``eta * r * tau_m`` is ``(eta * r) * tau_m``), so the arithmetic is unchanged.
+        """
+        try:
+            return self._substep_constants
+        except AttributeError:  # first call, or an axis unpickled from a build without the cache
+            pass
+        eta, r = self.eta, self.r
+        eta_back = 1.0 / eta if self.directional_efficiency else eta
+        (a00, a01, a02), (a10, a11, a12), (a20, a21, a22) = self.A
+        (b00, b01), (b10, b11), (b20, b21) = self.B
+        constants = (self.k_t, eta * r, eta_back * r, (1.0 / eta - eta) * r, self.tau_break,
+                     self.torque_per_amp, self.a_locked, self.b_locked, self.friction_on,
+                     self.directional_efficiency, self.tau_c, self.tau_s - self.tau_c, self.v_s, self.delta,
+                     self.v_stick, a00, a01, a02, a10, a11, a12, a20, a21, a22, b00, b01, b10, b11, b20, b21)
+        self._substep_constants = constants
+        return constants
 
     def hold(self, angle: float, load_torque: float) -> None:
         """Static equilibrium: at rest at ``angle`` [rad], current carrying ``load_torque`` [N.m]."""
@@ -133,38 +161,118 @@ class DriveAxis:
 
     def substep(self, voltage: float, load_torque: float) -> None:
         """Advance one internal step h with motor voltage [V] and load torque [N.m] held."""
-        if self.stuck:
-            direction = self.break_away_direction(load_torque)
-            if direction == 0.0:
-                self.friction_torque = self.torque_per_amp * self.current - load_torque
-                self.current = self.a_locked * self.current + self.b_locked * voltage
-                return
-            self.stuck = False
-            self.direction = direction
-        speed = self.speed
-        direction = _sign(speed) or self.direction
-        tau_m = self.k_t * self.current
-        correction = 0.0
-        if self.directional_efficiency and tau_m * direction < 0.0:
-            correction = (1.0 / self.eta - self.eta) * self.r * tau_m  # back-driven, Eq. (9) reversed
-        friction = 0.0
-        if self.friction_on and direction != 0.0:
-            friction = sliding_friction(speed, direction, self.tau_c, self.tau_s, self.v_s, self.delta)
-        d = correction - load_torque - friction
-        A, B = self.A, self.B
-        i, w, th = self.current, speed, self.angle
-        self.current = A[0][0] * i + A[0][1] * w + A[0][2] * th + B[0][0] * voltage + B[0][1] * d
-        self.speed = A[1][0] * i + A[1][1] * w + A[1][2] * th + B[1][0] * voltage + B[1][1] * d
-        self.angle = A[2][0] * i + A[2][1] * w + A[2][2] * th + B[2][0] * voltage + B[2][1] * d
-        self.friction_torque = friction
-        if self.friction_on and (self.speed * direction <= 0.0 or abs(self.speed) < self.v_stick):
-            # the speed reached (or crossed) zero inside this substep, or creeps inside the
-            # standstill band: stick unless the net torque breaks away (again)
-            new_direction = self.break_away_direction(load_torque)
-            if new_direction == 0.0:
-                self.speed, self.stuck, self.direction = 0.0, True, 0.0
-            else:
-                self.direction = new_direction
+        self.advance(voltage, load_torque, 1)
+
+    def advance(self, voltage: float, load_torque: float, count: int, contact: tuple | None = None) -> None:
+        """``count`` substeps with the voltage [V] held; ``load_torque`` [N.m] held, or with
+        ``contact`` = (G, k_c, c_c, x_contact) the jaw contact load F_c / G evaluated per substep
+        (:meth:`DriveTrainPlant.contact_force`).
+
+        The same arithmetic as :meth:`break_away_direction` and ``friction.sliding_friction``,
+        written out on local variables (one substep is the inner loop of the plant).
+        """
+        try:
+            constants = self._substep_constants
+        except AttributeError:  # an axis unpickled from a build without it
+            constants = self._constants()
+        (k_t, eta_r, eta_back_r, correction_per_nm, tau_break, torque_per_amp, a_locked, b_locked,
+         friction_on, directional_efficiency, tau_c, tau_s_minus_c, v_s, delta, v_stick,
+         a00, a01, a02, a10, a11, a12, a20, a21, a22, b00, b01, b10, b11, b20, b21) = constants
+        current, speed, angle = self.current, self.speed, self.angle
+        stuck, moving, friction_torque = self.stuck, self.direction, self.friction_torque
+        exp = math.exp
+        # the voltage terms B[:, 0] V and b_locked V are the same every substep
+        input_0, input_1, input_2, locked_input = b00 * voltage, b10 * voltage, b20 * voltage, b_locked * voltage
+        if contact is not None:
+            G, k_c, c_c, x_contact = contact
+        for _ in range(count):
+            if contact is not None:
+                penetration = angle / G - x_contact
+                if penetration <= 0.0:
+                    load_torque = 0.0 / G
+                else:
+                    force = k_c * penetration + c_c * speed / G
+                    load_torque = (force if force > 0.0 else 0.0) / G
+            if stuck:
+                # break_away_direction(load_torque); s = sign(tau_m) = +-1 multiplies exactly, so
+                # s * x > tau_break is written x > tau_break or -x > tau_break
+                tau_m = k_t * current
+                if tau_m > 0.0:
+                    if eta_r * tau_m - load_torque > tau_break:
+                        direction = 1.0
+                    elif -(eta_back_r * tau_m - load_torque) > tau_break:
+                        direction = -1.0
+                    else:  # holds
+                        friction_torque = torque_per_amp * current - load_torque
+                        current = a_locked * current + locked_input
+                        continue
+                elif tau_m < 0.0:
+                    if -(eta_r * tau_m - load_torque) > tau_break:
+                        direction = -1.0
+                    elif eta_back_r * tau_m - load_torque > tau_break:
+                        direction = 1.0
+                    else:  # holds
+                        friction_torque = torque_per_amp * current - load_torque
+                        current = a_locked * current + locked_input
+                        continue
+                else:  # s = 0 (tau_m zero or NaN)
+                    net_motoring = eta_r * tau_m - load_torque
+                    if abs(net_motoring) > tau_break:
+                        direction = 1.0 if net_motoring > 0.0 else (-1.0 if net_motoring < 0.0 else 0.0)
+                    else:
+                        direction = 0.0
+                    if direction == 0.0:  # holds
+                        friction_torque = torque_per_amp * current - load_torque
+                        current = a_locked * current + locked_input
+                        continue
+                stuck = False
+                moving = direction
+            direction = 1.0 if speed > 0.0 else (-1.0 if speed < 0.0 else 0.0)
+            if not direction:
+                direction = moving
+            tau_m = k_t * current
+            correction = 0.0
+            if directional_efficiency and tau_m * direction < 0.0:
+                correction = correction_per_nm * tau_m  # back-driven, Eq. (9) reversed
+            friction = 0.0
+            if friction_on and direction != 0.0:
+                friction = direction * (tau_c + tau_s_minus_c * exp(-((abs(speed) / v_s) ** delta)))
+            d = correction - load_torque - friction
+            i, w, th = current, speed, angle
+            current = a00 * i + a01 * w + a02 * th + input_0 + b01 * d
+            speed = a10 * i + a11 * w + a12 * th + input_1 + b11 * d
+            angle = a20 * i + a21 * w + a22 * th + input_2 + b21 * d
+            friction_torque = friction
+            if friction_on and (speed * direction <= 0.0 or abs(speed) < v_stick):
+                # the speed reached (or crossed) zero inside this substep, or creeps inside the
+                # standstill band: stick unless the net torque breaks away (again)
+                tau_m = k_t * current  # break_away_direction(load_torque), as above
+                if tau_m > 0.0:
+                    if eta_r * tau_m - load_torque > tau_break:
+                        new_direction = 1.0
+                    elif -(eta_back_r * tau_m - load_torque) > tau_break:
+                        new_direction = -1.0
+                    else:
+                        new_direction = 0.0
+                elif tau_m < 0.0:
+                    if -(eta_r * tau_m - load_torque) > tau_break:
+                        new_direction = -1.0
+                    elif eta_back_r * tau_m - load_torque > tau_break:
+                        new_direction = 1.0
+                    else:
+                        new_direction = 0.0
+                else:
+                    net_motoring = eta_r * tau_m - load_torque
+                    if abs(net_motoring) > tau_break:
+                        new_direction = 1.0 if net_motoring > 0.0 else (-1.0 if net_motoring < 0.0 else 0.0)
+                    else:
+                        new_direction = 0.0
+                if new_direction == 0.0:
+                    speed, stuck, moving = 0.0, True, 0.0
+                else:
+                    moving = new_direction
+        self.current, self.speed, self.angle = current, speed, angle
+        self.stuck, self.direction, self.friction_torque = stuck, moving, friction_torque
 
 
 class JointController:
@@ -178,8 +286,9 @@ class JointController:
     def step(self, q_ref: float, q: float, qd: float) -> float:
         """Motor voltage [V] from position setpoint q_ref [rad], measured q [rad], qd [rad/s]."""
         qd_ref = self.position_gain * (q_ref - q)
-        if self.qd_limit is not None:
-            qd_ref = _clip(qd_ref, self.qd_limit)
+        limit = self.qd_limit
+        if limit is not None:  # _clip(qd_ref, limit), inlined
+            qd_ref = limit if qd_ref > limit else (-limit if qd_ref < -limit else qd_ref)
         return self.pi.step(qd_ref - qd)
 
 
@@ -200,7 +309,9 @@ class JawController:
 
     def step(self, squeeze_ref: float, current: float, speed: float) -> float:
         """Jaw motor voltage [V] from the squeeze setpoint [N], jaw current [A], drive speed [rad/s]."""
-        return self.pi.step(self.current_reference(squeeze_ref) - self.velocity_damping * speed - current)
+        sign = 1.0 if squeeze_ref > 0.0 else (-1.0 if squeeze_ref < 0.0 else 0.0)  # current_reference, inlined
+        reference = (squeeze_ref / self.G + sign * self.friction_feedforward) / self.torque_per_amp
+        return self.pi.step(reference - self.velocity_damping * speed - current)
 
 
 class PlantOutputs(NamedTuple):
@@ -326,38 +437,50 @@ class DriveTrainPlant:
         q_ref [rad] joint setpoints, squeeze_ref [N] jaw squeeze setpoint, wrench
         F = (F_x [N], F_y [N], M_z [N.m]) the end-effector exerts on the environment.
         """
+        self.advance(q_ref, squeeze_ref, wrench)
+        return self.outputs()
+
+    def advance(self, q_ref: Sequence[float], squeeze_ref: float, wrench: Sequence[float]) -> None:
+        """:meth:`step` without building the outputs (read them with :meth:`outputs` when needed)."""
+        jaw = self.jaw
         voltages = [ctrl.step(qr, axis.angle, axis.speed)
                     for ctrl, axis, qr in zip(self.controllers, self.joints, q_ref)]
-        jaw_voltage = self.jaw_controller.step(squeeze_ref, self.jaw.current, self.jaw.speed)
-        return self.step_voltages(voltages, jaw_voltage, wrench)
+        self._advance_voltages(voltages, self.jaw_controller.step(squeeze_ref, jaw.current, jaw.speed), wrench)
 
     def step_voltages(self, voltages: Sequence[float], jaw_voltage: float,
                       wrench: Sequence[float]) -> PlantOutputs:
         """One step dt with the motor voltages [V] given directly (controllers bypassed)."""
-        self.voltage = list(voltages)
-        self.voltage_jaw = jaw_voltage
-        self.load_torque = self.statics.load_torque([a.angle for a in self.joints], list(wrench))
-        for _ in range(self.substeps):
-            for axis, v, tau in zip(self.joints, self.voltage, self.load_torque):
-                axis.substep(v, tau)
-            self.jaw.substep(jaw_voltage, self.contact_force() / self.G)
-        self.steps += 1
+        self._advance_voltages(voltages, jaw_voltage, wrench)
         return self.outputs()
+
+    def _advance_voltages(self, voltages: Sequence[float], jaw_voltage: float, wrench: Sequence[float]) -> None:
+        """The drives over one step dt. Within a step the axes do not interact (the joint load
+        torques are held over the step, the jaw's contact load depends on the jaw alone), so each
+        axis runs its substeps in turn: the same arithmetic as interleaving them substep by substep."""
+        self.voltage = voltage = list(voltages)
+        self.voltage_jaw = jaw_voltage
+        joints, substeps = self.joints, self.substeps
+        self.load_torque = load_torque = self.statics.load_torque([a.angle for a in joints], list(wrench))
+        for axis, v, tau in zip(joints, voltage, load_torque):
+            axis.advance(v, tau, substeps)
+        self.jaw.advance(jaw_voltage, 0.0, substeps, (self.G, self.k_c, self.c_c, self.x_contact))
+        self.steps += 1
 
     def outputs(self) -> PlantOutputs:
         """Current outputs (see :class:`PlantOutputs`)."""
+        joints, jaw = self.joints, self.jaw
         return PlantOutputs(
-            time=self.time,
-            q=tuple(a.angle for a in self.joints),
-            qd=tuple(a.speed for a in self.joints),
-            current=tuple(a.current for a in self.joints),
-            voltage=tuple(self.voltage),
-            load_torque=tuple(self.load_torque),
-            friction_torque=tuple(a.friction_torque for a in self.joints),
-            stuck=tuple(a.stuck for a in self.joints),
-            current_jaw=self.jaw.current,
-            voltage_jaw=self.voltage_jaw,
-            squeeze_force=self.contact_force(),
-            jaw_position=self.jaw.angle / self.G,
-            jaw_stuck=self.jaw.stuck,
+            self.steps * self.dt,
+            tuple([a.angle for a in joints]),
+            tuple([a.speed for a in joints]),
+            tuple([a.current for a in joints]),
+            tuple(self.voltage),
+            tuple(self.load_torque),
+            tuple([a.friction_torque for a in joints]),
+            tuple([a.stuck for a in joints]),
+            jaw.current,
+            self.voltage_jaw,
+            self.contact_force(),
+            jaw.angle / self.G,
+            jaw.stuck,
         )
