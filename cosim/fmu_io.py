@@ -35,11 +35,15 @@ class FmuInstance:
             self._callbacks.allocateMemory = defaultCallbacks.allocateMemory
             self._callbacks.freeMemory = defaultCallbacks.freeMemory
             addLoggerProxy(byref(self._callbacks))
-        self.slave.instantiate(loggingOn=capture_log, callbacks=self._callbacks)
+        try:
+            self.slave.instantiate(loggingOn=capture_log, callbacks=self._callbacks)
+        except Exception as error:
+            reasons = "; ".join(message for _, _, message in self.log)
+            raise RuntimeError(f"{instance_name}: {error}" + (f": {reasons}" if reasons else "")) from error
         self.time = 0.0
 
     def _on_log(self, environment, instance_name, status, category, message):
-        self.log.append((status, category.decode(errors="replace"), message.decode(errors="replace")))
+        self.log.append((status, (category or b"").decode(errors="replace"), (message or b"").decode(errors="replace")))
 
     def start_values(self, causality: str) -> dict:
         return {v.name: _typed(v.type, v.start) for v in self.description.modelVariables

@@ -14,23 +14,18 @@ from gripforce import arm_config, estimator, status
 from gripforce.estimator_variables import SIGN_CONVENTION, estimator_parameters, estimator_variables
 from gripforce.fmi_slave import TabledSlave
 
-BUILT_WITH_CORE = "0.1.0"
 N = arm_config.N_JOINTS
 
 
 class GripForceEstimator(TabledSlave):
     author = "gripforce contributors"
     license = "MIT"
-    version = BUILT_WITH_CORE
+    version = gripforce.__version__
     description = ("Grip-force estimator for an ROV manipulator from motor currents (planar 3R, "
                    f"Jacobian-transpose statics). Sign convention: {SIGN_CONVENTION}.")
     table = estimator_variables()
 
     def __init__(self, **kwargs):
-        if gripforce.__version__ != BUILT_WITH_CORE:
-            raise RuntimeError(
-                f"GripForceEstimator built with gripforce {BUILT_WITH_CORE} but this process already "
-                f"imported gripforce {gripforce.__version__} from another FMU; use FMUs from one build")
         super().__init__(**kwargs)
         vr = self.vr
         self.input_vrs = ([vr[f"q[{i + 1}]"] for i in range(N)], [vr[f"qd[{i + 1}]"] for i in range(N)],

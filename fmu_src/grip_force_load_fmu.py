@@ -7,21 +7,17 @@ import gripforce
 from gripforce.fmi_slave import TabledSlave
 from gripforce_models.load_variables import load_variables, make_profile, slip_onset
 
-BUILT_WITH_CORE = "0.1.0"
 
 
 class GripForceLoad(TabledSlave):
     author = "gripforce contributors"
     license = "MIT"
-    version = BUILT_WITH_CORE
+    version = gripforce.__version__
     description = ("True load profiles at the gripper (static, detach pull, lift through water with Morison "
                    "loads, grip slip). Output F: the wrench the end-effector exerts on the environment.")
     table = load_variables()
 
     def __init__(self, **kwargs):
-        if gripforce.__version__ != BUILT_WITH_CORE:
-            raise RuntimeError(f"GripForceLoad built with gripforce {BUILT_WITH_CORE}, process has "
-                               f"{gripforce.__version__}: use FMUs from one build")
         super().__init__(**kwargs)
         self.profile = None
         self.onset = float("inf")

@@ -16,22 +16,18 @@ from gripforce.fmi_slave import TabledSlave
 from gripforce_models.drivetrain import DriveTrainPlant
 from gripforce_models.plant_variables import N, plant_variables, setpoint
 
-BUILT_WITH_CORE = "0.1.0"
 
 
 class GripForcePlant(TabledSlave):
     author = "gripforce contributors"
     license = "MIT"
-    version = BUILT_WITH_CORE
+    version = gripforce.__version__
     description = ("Bravo-class manipulator drive trains: DC motors, gearboxes with direction-dependent "
                    "efficiency, Stribeck/stick friction, PI position/velocity control, jaw squeeze control, "
                    "arm statics tau = J^T F + tau_g. Input F: the wrench the end-effector exerts on the environment.")
     table = plant_variables()
 
     def __init__(self, **kwargs):
-        if gripforce.__version__ != BUILT_WITH_CORE:
-            raise RuntimeError(f"GripForcePlant built with gripforce {BUILT_WITH_CORE}, process has "
-                               f"{gripforce.__version__}: use FMUs from one build")
         super().__init__(**kwargs)
         with open(os.path.join(self.resources, "plant_design.json"), encoding="utf-8") as f:
             self.design = json.load(f)

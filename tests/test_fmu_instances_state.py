@@ -97,3 +97,21 @@ def test_freeze_detection_state_survives_a_round_trip(estimator_fmu):
         fmu.step(1e-3)
         assert fmu.outputs()["status"] & frozen
         fmu.slave.freeFMUstate(state)
+
+
+def test_an_fmu_of_another_build_refuses_to_instantiate_cleanly(estimator_fmu, tmp_path):
+    """All FMUs of a process share one imported gripforce: another build's FMU must not run on it."""
+    import zipfile
+
+    from gripforce.fmi_slave import CORE_VERSION_FILE
+
+    other = tmp_path / "GripForceEstimator.fmu"
+    with zipfile.ZipFile(estimator_fmu) as source, zipfile.ZipFile(other, "w") as target:
+        for item in source.infolist():
+            data = source.read(item.filename)
+            if item.filename == f"resources/{CORE_VERSION_FILE}":
+                assert data.decode().strip() != ""
+                data = b"0.0.0-other-build\n"
+            target.writestr(item, data)
+    with pytest.raises(RuntimeError, match="instantiate(.|\n)*built with gripforce 0.0.0-other-build"):
+        FmuInstance(other, instance_name="other_build")

@@ -15,6 +15,8 @@ from pathlib import Path
 
 from pythonfmu.builder import FmuBuilder
 
+from gripforce import __version__ as CORE_VERSION
+from gripforce.fmi_slave import CORE_VERSION_FILE
 from gripforce.fmi_variables import Variable
 
 from .documentation import write_documentation_folder
@@ -51,7 +53,9 @@ def build(spec: FmuSpec, dest_dir: Path) -> Path:
         docs = write_documentation_folder(tmp / "documentation", spec.title, spec.intro, spec.table)
         note = tmp / "REQUIREMENTS.txt"
         note.write_text(target_requirements() + "\n")
-        project_files = [CORE_PACKAGE, note]
+        version = tmp / CORE_VERSION_FILE
+        version.write_text(CORE_VERSION + "\n")
+        project_files = [CORE_PACKAGE, note, version]
         if spec.ships_models:
             project_files.append(_runtime_models(tmp / SHIPPED_MODELS_NAME))
         for name, text in spec.extra_resources.items():

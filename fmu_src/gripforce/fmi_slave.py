@@ -15,7 +15,11 @@ from pythonfmu.default_experiment import DefaultExperiment
 from pythonfmu.enums import Fmi2Causality, Fmi2Status, Fmi2Variability
 from pythonfmu.variables import Boolean, Integer, Real
 
+from . import __version__ as CORE_VERSION
 from .fmi_variables import UNITS, Variable, units_used
+
+CORE_VERSION_FILE = "GRIPFORCE_VERSION"
+"""Resource file holding the version of the gripforce package an FMU was built with."""
 
 _PYTHONFMU_TYPES = {"Real": Real, "Integer": Integer, "Boolean": Boolean}
 _CAUSALITY = {"input": Fmi2Causality.input, "parameter": Fmi2Causality.parameter, "output": Fmi2Causality.output}
@@ -30,6 +34,7 @@ class TabledSlave(Fmi2Slave):
 
     def __init__(self, **kwargs):
         super().__init__(**kwargs)
+        self._check_core_version()
         self.values = [v.start for v in self.table]
         self.vr = {v.name: i for i, v in enumerate(self.table)}
         self.is_parameter = [v.causality == "parameter" for v in self.table]
@@ -38,6 +43,19 @@ class TabledSlave(Fmi2Slave):
             self.register_variable(_PYTHONFMU_TYPES[v.type](
                 v.name, causality=_CAUSALITY[v.causality], variability=_VARIABILITY[v.fmi_variability],
                 description=v.description, getter=self._getter(i), setter=self._setter(i)))
+
+    def _check_core_version(self):
+        """All FMUs of a process share one imported ``gripforce``: refuse to run on another build's."""
+        if not self.resources:
+            return
+        try:
+            with open(f"{self.resources}/{CORE_VERSION_FILE}", encoding="utf-8") as f:
+                built_with = f.read().strip()
+        except OSError:
+            return
+        if built_with != CORE_VERSION:
+            raise RuntimeError(f"{type(self).__name__} was built with gripforce {built_with}, but this process "
+                               f"already imported gripforce {CORE_VERSION} from another FMU: use FMUs of one build")
 
     def _getter(self, i):
         return lambda: self.values[i]
