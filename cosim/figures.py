@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import textwrap
 from pathlib import Path
 
 import numpy as np
@@ -23,7 +24,7 @@ def scenario_figure(result: np.ndarray, summary: Summary, title: str, path: Path
     ax.plot(t, result["estimator.W"], color="tab:blue", label="estimated W")
     ax.plot(t, result["load.W_true"], "k--", label="true load W_true")
     ax.set_ylabel("load [N]")
-    ax.set_title(title, fontsize=10)
+    ax.set_title(textwrap.fill(title, 110), fontsize=10)
     ax.legend(loc="upper left", fontsize=8)
     ax.text(0.99, 0.95, f"RMS error {summary.rms_error:.3g} N, band coverage {summary.band_coverage:.1%}",
             transform=ax.transAxes, ha="right", va="top", fontsize=8)
