@@ -38,6 +38,7 @@
 #include <time.h>
 
 #include "fmi2FunctionTypes.h"
+#include "fmi2_host_common.h"
 
 #define MAX_VARS 256
 #define MAX_INSTANCES 16
@@ -80,18 +81,6 @@ enum { EXIT_OK = 0, EXIT_ERROR = 1, EXIT_DISCARD = 2 };
 
 static int worst_exit = EXIT_OK;
 
-static const char *status_name(fmi2Status status) {
-    switch (status) {
-    case fmi2OK: return "fmi2OK";
-    case fmi2Warning: return "fmi2Warning";
-    case fmi2Discard: return "fmi2Discard";
-    case fmi2Error: return "fmi2Error";
-    case fmi2Fatal: return "fmi2Fatal";
-    case fmi2Pending: return "fmi2Pending";
-    }
-    return "unknown fmi2Status";
-}
-
 static void record_error(void) { worst_exit = EXIT_ERROR; }
 
 static void record_discard(void) {
@@ -106,18 +95,6 @@ static int check(const char *call, int instance, fmi2Status status) {
     if (status == fmi2Warning) return 1;
     if (status == fmi2Discard) record_discard(); else record_error();
     return 0;
-}
-
-static void logger(fmi2ComponentEnvironment env, fmi2String instance_name, fmi2Status status,
-                   fmi2String category, fmi2String message, ...) {
-    va_list args;
-    (void)env;
-    fprintf(stderr, "[%s] %s %s: ", instance_name ? instance_name : "?", status_name(status),
-            category ? category : "");
-    va_start(args, message);
-    vfprintf(stderr, message ? message : "", args);
-    va_end(args);
-    fputc('\n', stderr);
 }
 
 static void usage(void) {

@@ -55,6 +55,7 @@
 #include <time.h>
 
 #include "fmi2FunctionTypes.h"
+#include "fmi2_host_common.h"
 
 #define MAX_COMPONENTS 16
 #define MAX_VARS 256
@@ -128,18 +129,6 @@ typedef struct {
 static int worst_exit = EXIT_OK;
 static long fmi_calls = 0;
 
-static const char *status_name(fmi2Status status) {
-    switch (status) {
-    case fmi2OK: return "fmi2OK";
-    case fmi2Warning: return "fmi2Warning";
-    case fmi2Discard: return "fmi2Discard";
-    case fmi2Error: return "fmi2Error";
-    case fmi2Fatal: return "fmi2Fatal";
-    case fmi2Pending: return "fmi2Pending";
-    }
-    return "unknown fmi2Status";
-}
-
 /* 1: go on (fmi2OK, fmi2Warning, and fmi2Discard when `discard_ok`), 0: stop. */
 static int check(const Component *c, const char *call, fmi2Status status, int discard_ok) {
     fmi_calls++;
@@ -152,18 +141,6 @@ static int check(const Component *c, const char *call, fmi2Status status, int di
     }
     worst_exit = EXIT_ERROR;
     return 0;
-}
-
-static void logger(fmi2ComponentEnvironment env, fmi2String instance_name, fmi2Status status,
-                   fmi2String category, fmi2String message, ...) {
-    va_list args;
-    (void)env;
-    fprintf(stderr, "[%s] %s %s: ", instance_name ? instance_name : "?", status_name(status),
-            category ? category : "");
-    va_start(args, message);
-    vfprintf(stderr, message ? message : "", args);
-    va_end(args);
-    fputc('\n', stderr);
 }
 
 static int fail(const char *path, int line, const char *what) {
