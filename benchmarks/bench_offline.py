@@ -82,7 +82,7 @@ def main(argv=None) -> int:
     scalar = m / min(runs)
     compiled = estimator.compile_estimate(p, arm)
     vector = p.vector()
-    _, runs = timed(lambda: [compiled(q, qd, c, j, vector) for q, qd, c, j in rows], 3)
+    _, runs = timed(lambda: [compiled(q, qd, c, j, vector, (0.0, 0.0, 0.0)) for q, qd, c, j in rows], 3)
     traced = m / min(runs)
 
     check = offline.estimate_arrays([x[:m] for x in log.q], [x[:m] for x in log.qd], [x[:m] for x in log.current],

@@ -194,10 +194,11 @@ def parameter_values(assignments=()) -> dict:
     return values
 
 
-def estimate_arrays(q, qd, current, current_jaw, values: dict, chunk: int = CHUNK) -> dict:
+def estimate_arrays(q, qd, current, current_jaw, values: dict, chunk: int = CHUNK, last_direction=None) -> dict:
     """``estimator.estimate`` on the numpy backend over all samples, in chunks; outputs by name.
 
     The inputs must be valid (see :func:`valid_rows`): the equations are not guarded here.
+    ``last_direction`` (per joint, per sample) feeds ``friction_memory`` (see :func:`motion_memory`).
     """
     params, arm, xp = estimator_parameters(values), arm_config.make_arm(values), numpy_backend()
     n_samples = np.shape(current_jaw)[0]
@@ -205,11 +206,25 @@ def estimate_arrays(q, qd, current, current_jaw, values: dict, chunk: int = CHUN
                           else float) for name in OUTPUT_NAMES}
     for start in range(0, n_samples, chunk):
         part = slice(start, min(start + chunk, n_samples))
+        directions = None if last_direction is None else [d[part] for d in last_direction]
         result = estimator.estimate([x[part] for x in q], [x[part] for x in qd], [x[part] for x in current],
-                                    current_jaw[part], params, arm, xp)
+                                    current_jaw[part], params, arm, xp, last_direction=directions)
         for name in OUTPUT_NAMES:
             out[name][part] = result[name]
     return out
+
+
+def motion_memory(qd: np.ndarray, valid: np.ndarray, qd_standstill: float) -> np.ndarray:
+    """Per joint and row, the direction of the joint's last motion before that row (the FMU's state
+    ``estimator.last_motion_direction`` as valid rows advance it; 0 before any motion)."""
+    position = np.arange(qd.shape[1])
+    directions = np.zeros(qd.shape)
+    for k in range(qd.shape[0]):
+        moving = valid & (np.abs(qd[k]) >= qd_standstill)
+        latest = np.maximum.accumulate(np.where(moving, position, -1))
+        before = np.concatenate(([-1], latest[:-1]))
+        directions[k] = np.where(before >= 0, np.sign(qd[k][np.maximum(before, 0)]), 0.0)
+    return directions
 
 
 def valid_rows(log: Log, values: dict) -> np.ndarray:
@@ -312,7 +327,8 @@ def replay(log: Log, values: dict, chunk: int = CHUNK) -> Result:
         current_jaw = np.where(invalid, 0.0, log.current_jaw)
     else:
         current_jaw = log.current_jaw
-    outputs = estimate_arrays(*inputs, current_jaw, values, chunk)
+    memory = motion_memory(log.qd, valid, values["qd_standstill"]) if values["friction_memory"] else None
+    outputs = estimate_arrays(*inputs, current_jaw, values, chunk, last_direction=memory)
 
     steps = step_sizes(log.time)
     outputs["status"] |= sensor_flags(log, values, valid, steps)

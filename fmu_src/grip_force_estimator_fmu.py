@@ -51,6 +51,7 @@ class GripForceEstimator(TabledSlave):
         self.last_currents = [None] * (N + 1)
         self.unchanged_steps = [0] * (N + 1)
         self.last_step_size = None
+        self.last_direction = [0.0] * N
 
     def exit_initialization_mode(self):
         self._refresh_parameters()
@@ -110,7 +111,11 @@ class GripForceEstimator(TabledSlave):
             return self._hold(status.INVALID_INPUT)
         self.problems_reported = ()
 
-        outputs = self.compiled(q, qd, currents, current_jaw, self.parameter_vector)
+        outputs = self.compiled(q, qd, currents, current_jaw, self.parameter_vector, self.last_direction)
+        if self.params.friction_memory:
+            standstill = self.params.qd_standstill
+            self.last_direction = [estimator.last_motion_direction(d, v, standstill)
+                                   for d, v in zip(self.last_direction, qd)]
         if self._output_slice is not None:
             values[self._output_slice] = outputs
         else:
@@ -119,8 +124,8 @@ class GripForceEstimator(TabledSlave):
         values[self.status_vr] = outputs[self._status_index] | self._sensor_flags(inputs[2 * N:], step_size)
         return True
 
-    def _uncompiled(self, q, qd, current, current_jaw, parameters):
-        result = estimator.estimate(q, qd, current, current_jaw, self.params, self.arm)
+    def _uncompiled(self, q, qd, current, current_jaw, parameters, last_direction):
+        result = estimator.estimate(q, qd, current, current_jaw, self.params, self.arm, last_direction=last_direction)
         return tuple(result[name] for name in self._output_names)
 
     def _sensor_flags(self, currents, step_size):
@@ -139,11 +144,13 @@ class GripForceEstimator(TabledSlave):
 
     def internal_state(self):
         return {"last_currents": list(self.last_currents), "unchanged_steps": list(self.unchanged_steps),
-                "last_step_size": self.last_step_size, "problems_reported": list(self.problems_reported)}
+                "last_step_size": self.last_step_size, "problems_reported": list(self.problems_reported),
+                "last_direction": list(self.last_direction)}
 
     def restore_internal_state(self, state):
         self.last_currents = list(state["last_currents"])
         self.unchanged_steps = list(state["unchanged_steps"])
         self.last_step_size = state["last_step_size"]
+        self.last_direction = list(state["last_direction"])
         self.problems_reported = tuple(state["problems_reported"])
         self.parameters_changed = True

@@ -86,7 +86,7 @@ def test_list_names_every_scenario(capsys):
     assert cosim_main(["list"]) == 0
     printed = capsys.readouterr().out
     assert set(list_scenarios()) == {"paper_static", "paper_static_mismatch", "detach_pull",
-                                     "lift_through_water", "grip_slip"}
+                                     "lift_through_water", "lift_through_water_paper_rule", "grip_slip"}
     for name in list_scenarios():
         assert name in printed
 
@@ -97,3 +97,11 @@ def test_csv_round_trips_through_fmpy(built_fmus, tmp_path):
     back = read_csv(str(tmp_path / "r.csv"))
     for name in ("time", "estimator.W", "plant.I[2]"):
         assert np.array_equal(back[name], result[name])
+
+
+def test_friction_memory_removes_most_of_the_error_after_a_move(built_fmus):
+    _, with_memory = run("lift_through_water", built_fmus)
+    _, paper_rule = run("lift_through_water_paper_rule", built_fmus)
+    assert with_memory.band_coverage == paper_rule.band_coverage == 1.0
+    assert abs(with_memory.steady_state_error) < 0.1 * abs(paper_rule.steady_state_error)
+    assert with_memory.rms_error < 0.25 * paper_rule.rms_error

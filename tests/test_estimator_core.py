@@ -245,3 +245,22 @@ def test_current_saturation_is_flagged_not_hidden():
     assert out["status"] & status.CURRENT_SATURATED
     problems = estimator.input_problems(paper.Q_RAD, [0.0] * 3, [1e9, float("nan"), 0.0], 0.0, p, 10.0)
     assert [name for name, _, _ in problems] == ["I[2]", "I[1]"]
+
+
+def test_friction_memory_keeps_the_last_motions_coulomb_friction_at_rest():
+    """A joint that moved up and stopped still holds +tau_c: the load is recovered exactly."""
+    p = params(friction_memory=True)
+    force = (0.0, -100.0)
+    jac = ARM.jacobian(paper.Q_RAD)
+    tau_load = [force[1] * jac[1][i] for i in range(3)]
+    directions = [1.0, -1.0, 1.0]
+    currents = [(tau_load[i] + p.tau_c[i] * directions[i]) / (p.eta[i] * p.r[i] * p.k_t[i]) for i in range(3)]
+    at_rest = [0.0] * 3
+    remembered = estimator.estimate(paper.Q_RAD, at_rest, currents, 0.0, p, ARM, last_direction=directions)
+    assert remembered["F_y"] == pytest.approx(-100.0, rel=1e-12) and remembered["F_x"] == pytest.approx(0, abs=1e-9)
+    paper_rule = estimator.estimate(paper.Q_RAD, at_rest, currents, 0.0, params(), ARM)
+    assert abs(paper_rule["F_y"] + 100.0) > 5.0
+    assert (remembered["W_min"], remembered["W_max"]) == pytest.approx((paper_rule["W_min"], paper_rule["W_max"]))
+    state = [0.0, 1.0, -1.0]
+    assert [estimator.last_motion_direction(d, v, p.qd_standstill) for d, v in zip(state, [0.2, 0.0, 1e-6])] == [
+        1.0, 1.0, -1.0]

@@ -117,7 +117,8 @@ def log_path(tmp_path_factory):
     {"freeze_steps": 5},
     {"freeze_steps": 3, "estimate_moment": True, "mu": 0.6, "safety_factor": 1.5, "sigma_threshold": 0.05,
      "m_link[1]": 2.0, "m_link[2]": 1.5, "m_link[3]": 0.8, "V_link[2]": 4e-4},
-], ids=["defaults", "moment-selfweight"])
+    {"friction_memory": True, "freeze_steps": 4},
+], ids=["defaults", "moment-selfweight", "friction-memory"])
 def test_vectorised_replay_equals_the_fmu_row_by_row(estimator_fmu, log_path, overrides):
     log = offline.read_log(log_path)
     values = offline.parameter_values(f"{k}={v}" for k, v in overrides.items())
@@ -247,8 +248,9 @@ def test_compiled_estimate_is_bit_identical_to_estimate():
             jaw = rng.uniform(-2, 7)
             variant = variants[k % len(variants)]
             assert variant.structure == p.structure
-            expected = estimator.estimate(q, qd, current, jaw, variant, arm)
-            got = dict(zip(expected, compiled(q, qd, current, jaw, variant.vector())))
+            direction = [rng.choice([-1.0, 0.0, 1.0]) for _ in range(3)]
+            expected = estimator.estimate(q, qd, current, jaw, variant, arm, last_direction=direction)
+            got = dict(zip(expected, compiled(q, qd, current, jaw, variant.vector(), direction)))
             for name, value in expected.items():
                 assert type(got[name]) is type(value) and (got[name] == value or math.isnan(value)), (name, k)
 

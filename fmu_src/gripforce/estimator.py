@@ -46,7 +46,8 @@ class EstimatorParameters:
     band half-width at standstill), b [N.m.s/rad], qd_standstill [rad/s], I_max [A] (sensor full scale), I_jaw_max [A],
     mu [1], safety_factor [1], k_t_jaw [N.m/A], r_jaw [1], eta_jaw [1], G_jaw [1/m], tau_c_jaw [N.m],
     finger normals n1, n2 (unit vectors in the tool frame) [1], link_net_weights [N],
-    estimate_moment (use the full 3-row Jacobian), sigma_threshold [m], damping_max [m].
+    estimate_moment (use the full 3-row Jacobian), sigma_threshold [m], damping_max [m],
+    friction_memory (at standstill, keep the Coulomb friction of the joint's last motion).
 
     Derived once per parameter set (the FMU builds a new object whenever a parameter changes):
     ``has_link_weights`` (self-weight compensation on, Eq. 16), ``current_limits`` and
@@ -56,7 +57,7 @@ class EstimatorParameters:
 
     def __init__(self, *, k_t, r, eta, tau_c, tau_s, b, qd_standstill, I_max, I_jaw_max, mu, safety_factor,
                  k_t_jaw, r_jaw, eta_jaw, G_jaw, tau_c_jaw, n1, n2, link_net_weights, estimate_moment,
-                 sigma_threshold, damping_max):
+                 sigma_threshold, damping_max, friction_memory=False):
         self.k_t, self.r, self.eta = tuple(k_t), tuple(r), tuple(eta)
         self.tau_c, self.tau_s, self.b = tuple(tau_c), tuple(tau_s), tuple(b)
         self.qd_standstill, self.I_max, self.I_jaw_max = qd_standstill, tuple(I_max), I_jaw_max
@@ -66,6 +67,7 @@ class EstimatorParameters:
         self.n1, self.n2 = tuple(n1), tuple(n2)
         self.link_net_weights = tuple(link_net_weights)
         self.estimate_moment = bool(estimate_moment)
+        self.friction_memory = bool(friction_memory)
         self.sigma_threshold, self.damping_max = sigma_threshold, damping_max
         self.has_link_weights = any(w != 0.0 for w in self.link_net_weights)
         self.current_limits = tuple(ABSURD_CURRENT_FACTOR * i_max for i_max in self.I_max)
@@ -91,7 +93,7 @@ class EstimatorParameters:
         for field in self.TRACED:
             value = getattr(self, field)
             sizes.append(len(value) if isinstance(value, tuple) else None)
-        return self.estimate_moment, self.has_link_weights, tuple(sizes)
+        return self.estimate_moment, self.has_link_weights, self.friction_memory, tuple(sizes)
 
 
 def motor_torque(current, k_t):
@@ -130,6 +132,22 @@ def torque_interval(tau_m, qd, r, eta, tau_c, tau_s, qd_standstill, xp: Backend 
     below = xp.where(moving, xp.where(qd > 0.0, stribeck, 0.0), tau_s + xp.maximum(-gear_spread, 0.0))
     above = xp.where(moving, xp.where(qd < 0.0, stribeck, 0.0), tau_s + xp.maximum(gear_spread, 0.0))
     return below, above
+
+
+def last_motion_direction(previous, qd, qd_standstill, xp: Backend = SCALAR):
+    """The direction (+1, -1; 0 before any motion) of a joint's most recent motion, after a sample qd."""
+    return xp.where(abs(qd) >= qd_standstill, xp.sign(qd), previous)
+
+
+def held_friction(qd, tau_c, last_direction, qd_standstill, xp: Backend = SCALAR):
+    """Friction a joint at rest still holds from its last motion: tau_c in that direction [N.m].
+
+    A joint that stops keeps the Coulomb friction it was overcoming (stiction holds the state,
+    and a position controller keeps the current it had), so with ``friction_memory`` the
+    standstill point estimate uses tau_f = tau_c d instead of the paper's tau_f = 0. The
+    interval [W_min, W_max] does not depend on it: the same box of possible torques.
+    """
+    return xp.where(abs(qd) >= qd_standstill, 0.0, tau_c * last_direction)
 
 
 def damped_pseudoinverse_transpose(jacobian: list[list], sigma_threshold, damping_max, xp: Backend = SCALAR,
@@ -310,11 +328,12 @@ def _output_names(n: int) -> tuple:
 
 
 def estimate(q: Sequence, qd: Sequence, current: Sequence, current_jaw, p: EstimatorParameters,
-             arm: Kinematics, xp: Backend = SCALAR) -> dict:
+             arm: Kinematics, xp: Backend = SCALAR, last_direction: Sequence | None = None) -> dict:
     """The whole chain, inputs q [rad], qd [rad/s], I [A], I_jaw [A] -> outputs by FMU name.
 
     Keys are the FMU output names (``tau[1]``, ``F_x``, ``W_min``, ...); ``status`` holds the
-    flags the computation itself raises (NEAR_SINGULAR, CURRENT_SATURATED).
+    flags the computation itself raises (NEAR_SINGULAR, CURRENT_SATURATED). ``last_direction``
+    (per joint, see :func:`last_motion_direction`) is used when ``p.friction_memory`` is set.
     """
     n = arm.n_joints
     qd_standstill = p.qd_standstill
@@ -325,8 +344,12 @@ def estimate(q: Sequence, qd: Sequence, current: Sequence, current_jaw, p: Estim
         tau_m = motor_torque(current_i, p.k_t[i])
         tau_i = joint_torque(tau_m, qd_i, p.r[i], p.eta[i], qd_standstill, xp)
         tau.append(tau_i)
-        tau_eff.append(tau_i - friction_torque(qd_i, p.tau_c[i], p.b[i], qd_standstill, xp))
+        friction = friction_torque(qd_i, p.tau_c[i], p.b[i], qd_standstill, xp)
         low, high = torque_interval(tau_m, qd_i, p.r[i], p.eta[i], p.tau_c[i], p.tau_s[i], qd_standstill, xp)
+        if p.friction_memory:
+            held = held_friction(qd_i, p.tau_c[i], last_direction[i], qd_standstill, xp)
+            friction, low, high = friction + held, low - held, high + held
+        tau_eff.append(tau_i - friction)
         below.append(low)
         above.append(high)
         saturated = saturated | (abs(current_i) >= p.I_max[i])
@@ -377,7 +400,7 @@ def estimate(q: Sequence, qd: Sequence, current: Sequence, current_jaw, p: Estim
 def compile_estimate(p: EstimatorParameters, arm: Kinematics, names: Sequence[str] | None = None):
     """:func:`estimate` for one arm and parameter structure, as a plain scalar function.
 
-    Returns ``f(q, qd, current, current_jaw, parameters) -> tuple`` of the outputs named in
+    Returns ``f(q, qd, current, current_jaw, parameters, last_direction) -> tuple`` of the outputs named in
     ``names`` (default: every key of :func:`estimate`'s result, in its order), where
     ``parameters`` is ``EstimatorParameters.vector()`` of any parameter set with the same
     ``structure`` as ``p`` (the arm's geometry is built in). ``f`` is generated by running
@@ -392,6 +415,7 @@ def compile_estimate(p: EstimatorParameters, arm: Kinematics, names: Sequence[st
     qd = [tape.input(f"qd{i}") for i in range(n)]
     current = [tape.input(f"I{i}") for i in range(n)]
     current_jaw = tape.input("I_jaw")
+    last_direction = [tape.input(f"d{i}") for i in range(n)]
     traced = copy.copy(p)
     parameter_names = []
     for field in EstimatorParameters.TRACED:
@@ -403,11 +427,12 @@ def compile_estimate(p: EstimatorParameters, arm: Kinematics, names: Sequence[st
             inputs = tape.input(field)
             parameter_names.append(inputs.name)
         setattr(traced, field, inputs)
-    out = estimate(q, qd, current, current_jaw, traced, arm, TracingBackend())
+    out = estimate(q, qd, current, current_jaw, traced, arm, TracingBackend(), last_direction)
     names = tuple(out) if names is None else tuple(names)
     return tape.function("estimate_compiled", {
         "q": [v.name for v in q], "qd": [v.name for v in qd], "current": [v.name for v in current],
-        "current_jaw": current_jaw.name, "parameters": parameter_names}, [out[name] for name in names])
+        "current_jaw": current_jaw.name, "parameters": parameter_names,
+        "last_direction": [v.name for v in last_direction]}, [out[name] for name in names])
 
 
 _COMPILED: dict = {}

@@ -83,6 +83,10 @@ def _parameters() -> list[Variable]:
                  description="Displaced volume of link {i} for buoyancy compensation"),
         _real("rho_water", "parameter", "kg/m3", "Water density for buoyancy (seawater 1025)", 1025.0,
               min=0.0, max=2000.0),
+        Variable("friction_memory", "parameter", "Boolean",
+                 "true: at standstill keep the Coulomb friction of each joint's last motion in the point "
+                 "estimate (a stopped joint still holds it); false: tau_f = 0 at standstill, the paper's case",
+                 False),
         Variable("estimate_moment", "parameter", "Boolean",
                  "true: estimate M_z with the full 3x3 Jacobian; false: assume M_z = 0, least squares on the "
                  "2x3 force Jacobian (the paper's case)", False),
@@ -148,7 +152,7 @@ def estimator_parameters(values: dict) -> EstimatorParameters:
         tau_c_jaw=values["tau_c_jaw"],
         n1=(values["n1_x"], values["n1_y"]), n2=(values["n2_x"], values["n2_y"]),
         link_net_weights=link_net_weights(masses, volumes, values["rho_water"]),
-        estimate_moment=values["estimate_moment"],
+        estimate_moment=values["estimate_moment"], friction_memory=values["friction_memory"],
         sigma_threshold=values["sigma_threshold"], damping_max=values["damping_max"],
     )
 
