@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# Create .venv with the project and its test tools installed (idempotent). Sourced by run.sh and test.sh.
+# Create .venv with the project and its test tools installed (idempotent). Called by run.sh and test.sh.
 set -euo pipefail
 cd "$(dirname "${BASH_SOURCE[0]}")"
 PYTHON=${PYTHON:-$(command -v python3.11 || command -v python3)}
@@ -8,8 +8,13 @@ if [ ! -x .venv/bin/python ]; then
 fi
 stamp=.venv/.installed-$(sha1sum pyproject.toml | cut -c1-12)
 if [ ! -f "$stamp" ]; then
-    .venv/bin/python -m pip install --quiet --upgrade pip
-    .venv/bin/python -m pip install --quiet --disable-pip-version-check -e '.[dev]'
+    echo "installing the project into .venv (log: .venv/install.log) ..."
+    if ! { .venv/bin/python -m pip install --upgrade pip \
+           && .venv/bin/python -m pip install --disable-pip-version-check -e '.[dev]'; } > .venv/install.log 2>&1; then
+        tail -n 40 .venv/install.log >&2
+        echo "bootstrap.sh: installing failed; the whole log is .venv/install.log" >&2
+        exit 1
+    fi
     rm -f .venv/.installed-*
     touch "$stamp"
 fi

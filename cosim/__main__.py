@@ -39,6 +39,12 @@ def _run(args) -> int:
     return 0
 
 
+def _validate(args) -> int:
+    from . import validate
+
+    return validate.main(args.rest)
+
+
 def main(argv=None) -> int:
     from .runner import ARTIFACTS
     from .scenario import DEFAULT_SCENARIO
@@ -60,7 +66,7 @@ def main(argv=None) -> int:
 
     validate = commands.add_parser("validate", help="the paper's reference table through the built FMU")
     validate.add_argument("rest", nargs=argparse.REMAINDER)
-    validate.set_defaults(handler=lambda a: __import__("cosim.validate", fromlist=["main"]).main(a.rest))
+    validate.set_defaults(handler=_validate)
 
     try:
         from . import offline
