@@ -2,6 +2,9 @@
 
 To estimate for another arm, provide the same three names (joint count, its geometry
 parameters, a factory returning a ``kinematics.Kinematics``); the FMU adapter is unchanged.
+Any number of joints works as is; a spatial arm (6 task rows, 3 force components) also needs
+``linalg`` beyond 3x3 and the load interval for a 3-D zonotope (``estimator.load_interval``
+is planar).
 """
 
 from __future__ import annotations
