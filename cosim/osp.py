@@ -547,11 +547,9 @@ def main(argv=None) -> int:
 
     if args.command == "export":
         from . import runner
-        from .scenario import load_scenario
+        from .scenario import load_scenario_until
 
-        scenario = load_scenario(args.scenario)
-        if args.stop_time is not None:
-            scenario = scenario.with_overrides({"stop_time": args.stop_time})
+        scenario = load_scenario_until(args.scenario, args.stop_time)
         out = export_osp(scenario, runner.built_fmus(args.artifacts), args.output or ARTIFACTS / "osp" / scenario.name,
                          use_groups=not args.variable_connections)
         print(f"wrote {out / SYSTEM_STRUCTURE} and its FMUs and sidecars (validated)")

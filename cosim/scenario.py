@@ -77,6 +77,12 @@ def load_scenario(name_or_path: str) -> Scenario:
     return Scenario(name=path.stem, load_profile=profile, **data)
 
 
+def load_scenario_until(name_or_path: str, stop_time: float | None) -> Scenario:
+    """:func:`load_scenario`, run until ``stop_time`` [s] instead of its own when given."""
+    scenario = load_scenario(name_or_path)
+    return scenario if stop_time is None else scenario.with_overrides({"stop_time": stop_time})
+
+
 def parse_assignment(text: str) -> tuple[str, object]:
     """'estimator.mu=0.6' -> ('estimator.mu', 0.6); true/false -> bool; integers stay int."""
     if "=" not in text:

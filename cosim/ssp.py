@@ -327,11 +327,9 @@ def main(argv=None) -> int:
 
     if args.command == "export":
         from . import runner
-        from .scenario import load_scenario
+        from .scenario import load_scenario_until
 
-        scenario = load_scenario(args.scenario)
-        if args.stop_time is not None:
-            scenario = scenario.with_overrides({"stop_time": args.stop_time})
+        scenario = load_scenario_until(args.scenario, args.stop_time)
         out = args.output or ARTIFACTS / "ssp" / f"{scenario.name}.ssp"
         print(f"wrote {export_ssp(scenario, runner.built_fmus(args.artifacts), out)}")
         return 0
