@@ -51,8 +51,10 @@ def fmu_specs() -> dict[str, FmuSpec]:
                 "Observability: the squeeze of the two fingers is an internal force and cancels in the wrench "
                 "the arm carries, so arm joint torques reveal the external load, not the squeeze; F_g comes "
                 "from the jaw actuator. At standstill each joint may hold any friction torque in "
-                "[-tau_s, +tau_s], so the load is reported as a point estimate W and an interval "
-                "[W_min, W_max].",
+                "[-tau_s, +tau_s] and its resting gear passes any torque between eta r tau_m and r tau_m / eta, "
+                "so the load is reported as a point estimate W and an interval [W_min, W_max] over that box. "
+                "The point estimate uses tau_f = 0 at standstill (the paper), or with friction_memory the "
+                "Coulomb friction of each joint's last motion.",
                 "Near a singular pose the pseudoinverse is damped (damped least squares) and status has bit 1 "
                 "set. Bad input gives fmi2Discard, a log message naming the variable, held outputs and a "
                 "status flag.",
