@@ -68,7 +68,7 @@ def wave_orbital(amplitude: float, period: float, depth: float, t: float, x: flo
     u_y = a omega e^{k z} sin(k x - omega t). Returns (u_x, u_y [m/s], du_x/dt, du_y/dt [m/s2]).
     """
     omega = 2.0 * math.pi / period
-    k = omega * omega / g
+    k = deep_water_wavenumber(period, g)
     amp = amplitude * omega * math.exp(k * depth)
     phase = k * x - omega * t
     c, s = math.cos(phase), math.sin(phase)
