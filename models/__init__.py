@@ -11,5 +11,18 @@ Two layers (never mix them):
   steps with floats (see ``/work/shared/reference/fmi-tooling-facts.md``: python-control is too
   slow to step a model with).
 
-This package file imports nothing, so ``import models.drivetrain`` never pulls in numpy.
+This package file imports every run-time module and nothing else, so ``import models.drivetrain``
+never pulls in numpy. Inside an FMU, shipped as ``gripforce_models``, the package is then complete
+once imported: the FMUs of a process share it, and hosts delete the folder it was imported from.
 """
+
+from . import (  # noqa: F401
+    arm_statics,
+    drivetrain,
+    friction,
+    hydrodynamics,
+    load_variables,
+    loads,
+    parameters,
+    plant_variables,
+)

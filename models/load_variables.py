@@ -8,7 +8,6 @@ Stdlib only: shipped inside the FMU.
 from __future__ import annotations
 
 import dataclasses
-import functools
 
 from gripforce.field_docs import field_docs
 from gripforce.fmi_variables import Variable
@@ -19,11 +18,14 @@ PROFILE_CODES = {code: name for code, name in enumerate(LOAD_PROFILES, start=1)}
 """Value of the ``profile`` parameter -> registry name of the load profile."""
 
 
-@functools.lru_cache(maxsize=None)
-def _cached_table() -> tuple[Variable, ...]:
-    """Built once per process: it reads the profiles' source, which a host may delete after the
-    first instantiation (FMPy and libcosim remove their extraction folders), and pythonfmu
-    re-imports the FMU script at every instantiation, where a failing import crashes the host."""
+def _build_table() -> tuple[Variable, ...]:
+    """The table, from the profiles' source (field docstrings).
+
+    Built once, when this module is imported: a host may delete the folder the module came from
+    after the first instantiation (FMPy and libcosim remove their extraction folders), and the
+    module may have been imported by another FMU of the process that never asked for the table.
+    pythonfmu re-imports the FMU script at every instantiation, where a failing import crashes
+    the host."""
     listing = ", ".join(f"{code} = {name}" for code, name in PROFILE_CODES.items())
     table = [Variable("profile", "parameter", "Integer", f"Load profile: {listing}", 1,
                       min=1, max=len(PROFILE_CODES))]
@@ -45,8 +47,11 @@ def _cached_table() -> tuple[Variable, ...]:
     return tuple(table)
 
 
+_TABLE = _build_table()
+
+
 def load_variables() -> list[Variable]:
-    return list(_cached_table())
+    return list(_TABLE)
 
 
 def make_profile(values: dict):

@@ -6,7 +6,8 @@ NEEDED entries of that library, the building Python's libpython and a tiny shim 
 constructor promotes libpython to global symbol scope (stdlib extension modules such as ``math``
 need that) and pins the Python home to the building installation (unless PYTHONHOME is set, so a
 foreign ``python3`` on PATH cannot redirect the stdlib search), and sets the RUNPATH to
-``$ORIGIN:<LIBDIR of the building Python>``.
+``$ORIGIN:<LIBDIR of the building Python>``. The same rewrite removes pythonfmu's exit-time
+use-after-free (:mod:`fmubuild.exit_finalizer`), which crashes Python and C hosts alike.
 """
 from __future__ import annotations
 
@@ -20,6 +21,8 @@ import xml.etree.ElementTree as ET
 import zipfile
 from dataclasses import dataclass
 from pathlib import Path
+
+from .exit_finalizer import disarm_exit_finalizer
 
 SHIM_SOURCE = Path(__file__).with_name("pyglobal_shim.c")
 BINARY_DIR = "binaries/linux64"
@@ -173,8 +176,8 @@ def make_loadable_outside_python(fmu_path: Path) -> None:
     """Patch a built pythonfmu FMU in place so that non-Python hosts can dlopen its linux64 binary.
 
     Adds ``binaries/linux64/lib<id>_pyglobal.so`` and rewrites ``binaries/linux64/<id>.so``
-    (NEEDED libpython and the shim, RUNPATH ``$ORIGIN:<LIBDIR>``); every other member is copied
-    unchanged. Idempotent. The FMU keeps working in Python hosts such as FMPy.
+    (NEEDED libpython and the shim, RUNPATH ``$ORIGIN:<LIBDIR>``, no exit-time finalizer); every
+    other member is copied unchanged. Idempotent. The FMU keeps working in Python hosts such as FMPy.
     """
     fmu_path = Path(fmu_path)
     libpython = building_libpython()
@@ -187,6 +190,7 @@ def make_loadable_outside_python(fmu_path: Path) -> None:
     with tempfile.TemporaryDirectory() as work:
         library, shim = Path(work) / f"{identifier}.so", Path(work) / shim_name(identifier)
         library.write_bytes(library_bytes)
+        disarm_exit_finalizer(library)
         compile_shim(cc, libpython, shim)
         rpath = f"$ORIGIN:{libpython.libdir}"
         patch_library(patchelf, library, [libpython.soname, shim.name], rpath)
