@@ -4,14 +4,17 @@ The equations live in ``gripforce.estimator``; the interface in
 ``gripforce.estimator_variables``. This adapter only moves values between the two, checks
 them, and turns bad input into fmi2Discard with a log message instead of an exception.
 
-Steps run ``estimator.compile_estimate``: the estimator's equations, traced once per arm and
-parameter structure into straight-line code that gives bit for bit what ``estimator.estimate``
-gives (the parameter values are its argument, so changing a tunable costs nothing).
+Steps run ``estimator.compile_estimate``: the estimator's equations, traced once per parameter
+structure into straight-line code that gives bit for bit what ``estimator.estimate`` gives (the
+parameter values and the arm geometry are its arguments, so changing a tunable costs nothing),
+through its C translation shipped in resources/ where there is one (``gripforce.native_kernel``,
+the same bits again), else in Python.
 """
 
 import gripforce
-from gripforce import arm_config, estimator, status
-from gripforce.estimator_variables import SIGN_CONVENTION, estimator_parameters, estimator_variables
+from gripforce import arm_config, estimator, native_kernel, status
+from gripforce.estimator_variables import (SIGN_CONVENTION, arm_geometry, estimator_parameters, estimator_variables,
+                                           traced_estimate)
 from gripforce.fmi_slave import TabledSlave
 
 N = arm_config.N_JOINTS
@@ -44,7 +47,9 @@ class GripForceEstimator(TabledSlave):
         self._output_names = tuple(name for name, _ in self.output_vrs)
         self._status_index = self._output_names.index("status")
         self.compiled = None
+        self.kernel_in_use = None
         self.parameter_vector = None
+        self.geometry = None
         self.params = None
         self.arm = None
         self.problems_reported = ()
@@ -77,12 +82,15 @@ class GripForceEstimator(TabledSlave):
         self.params = estimator_parameters(values)
         self.arm = arm_config.make_arm(values)
         try:
-            self.compiled = estimator.compiled_estimate(self.params, self.arm, self._output_names,
-                                                        [values[v.name] for v in arm_config.arm_parameters()])
+            self.compiled, kernel = native_kernel.accelerated(traced_estimate(values), self.resources)
         except Exception as error:  # never fatal: step the reference implementation instead
             self.log_warning(f"{self.instance_name}: tracing the estimator failed ({error!r})")
-            self.compiled = self._uncompiled
+            self.compiled, kernel = self._uncompiled, "reference implementation (tracing failed)"
+        if kernel != self.kernel_in_use:
+            self.log(f"{self.instance_name}: steps with the {kernel}")
+            self.kernel_in_use = kernel
         self.parameter_vector = self.params.vector()
+        self.geometry = tuple(values[name] for name in arm_geometry()[1])
         self.qd_max = values["qd_max"]
         self.freeze_steps = values["freeze_steps"]
 
@@ -111,7 +119,8 @@ class GripForceEstimator(TabledSlave):
             return self._hold(status.INVALID_INPUT)
         self.problems_reported = ()
 
-        outputs = self.compiled(q, qd, currents, current_jaw, self.parameter_vector, self.last_direction)
+        outputs = self.compiled(q, qd, currents, current_jaw, self.parameter_vector, self.last_direction,
+                                self.geometry)
         if self.params.friction_memory:
             standstill = self.params.qd_standstill
             self.last_direction = [estimator.last_motion_direction(d, v, standstill)
@@ -124,7 +133,7 @@ class GripForceEstimator(TabledSlave):
         values[self.status_vr] = outputs[self._status_index] | self._sensor_flags(inputs[2 * N:], step_size)
         return True
 
-    def _uncompiled(self, q, qd, current, current_jaw, parameters, last_direction):
+    def _uncompiled(self, q, qd, current, current_jaw, parameters, last_direction, geometry):
         result = estimator.estimate(q, qd, current, current_jaw, self.params, self.arm, last_direction=last_direction)
         return tuple(result[name] for name in self._output_names)
 

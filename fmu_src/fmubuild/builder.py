@@ -12,6 +12,7 @@ import sys
 import tempfile
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Callable, Optional
 
 from pythonfmu.builder import FmuBuilder
 
@@ -43,6 +44,9 @@ class FmuSpec:
     """Also ship the stdlib-only run-time modules of ``models`` as ``gripforce_models``."""
     extra_resources: dict[str, str] = field(default_factory=dict)
     """More files for resources/: name -> text (e.g. a design computed at build time)."""
+    resource_builder: Optional[Callable[[Path], list[Path]]] = None
+    """Writes more files for resources/ into the folder it is given and returns their paths
+    (e.g. compiled kernels)."""
 
 
 def build(spec: FmuSpec, dest_dir: Path) -> Path:
@@ -61,6 +65,10 @@ def build(spec: FmuSpec, dest_dir: Path) -> Path:
         for name, text in spec.extra_resources.items():
             (tmp / name).write_text(text)
             project_files.append(tmp / name)
+        if spec.resource_builder is not None:
+            built = tmp / "built_resources"
+            built.mkdir()
+            project_files += spec.resource_builder(built)
         sys.path.insert(0, str(tmp))
         _forget_shipped_models()
         try:

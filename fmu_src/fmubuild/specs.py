@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from pathlib import Path
+
 from gripforce.estimator_variables import SIGN_CONVENTION, estimator_variables
 from models.load_variables import PROFILE_CODES, load_variables
 
@@ -59,8 +61,11 @@ def fmu_specs() -> dict[str, FmuSpec]:
                 "set. Bad input gives fmi2Discard, a log message naming the variable, held outputs and a "
                 "status flag.",
                 "Target machine: the Python the FMU was built for (see resources/REQUIREMENTS.txt).",
+                "On Linux x86-64 the equations run as C (resources/gripforce_kernels_linux64.so, translated at "
+                "build time from the traced Python and bit-identical to it); elsewhere in Python.",
             ],
             table=estimator_variables(),
+            resource_builder=_estimator_kernels,
         ),
         "GripForceLoad": FmuSpec(
             script=FMU_SRC / "grip_force_load_fmu.py",
@@ -77,6 +82,15 @@ def fmu_specs() -> dict[str, FmuSpec]:
         ),
         "GripForcePlant": _plant_spec(),
     }
+
+
+def _estimator_kernels(folder: Path) -> list[Path]:
+    """C translations of the traced estimate of every parameter structure (gripforce.native_kernel)."""
+    from gripforce.estimator_variables import structure_examples, traced_estimate
+
+    from .c_kernels import build_kernels
+
+    return build_kernels([traced_estimate(values) for values in structure_examples()], folder)
 
 
 def _plant_spec() -> FmuSpec:

@@ -19,5 +19,6 @@ from . import (  # noqa: E402,F401
     fmi_variables,
     kinematics,
     linalg,
+    native_kernel,
     status,
 )

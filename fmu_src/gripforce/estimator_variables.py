@@ -7,7 +7,7 @@ where the paper gives none; the paper's own values (link lengths, mu = 0.5) are 
 from __future__ import annotations
 
 from . import arm_config
-from .estimator import EstimatorParameters
+from .estimator import EstimatorParameters, compiled_estimate
 from .fmi_variables import Variable, gather, indexed
 
 N = arm_config.N_JOINTS
@@ -159,3 +159,36 @@ def estimator_parameters(values: dict) -> EstimatorParameters:
 
 def default_values() -> dict:
     return {v.name: v.start for v in estimator_variables()}
+
+
+def output_names() -> tuple[str, ...]:
+    """The FMU's outputs in value-reference order: what its traced estimate returns."""
+    return tuple(v.name for v in _outputs())
+
+
+def arm_geometry() -> tuple:
+    """(arm factory, names of the geometry parameters): the arm ``compile_estimate`` traces."""
+    return arm_config.make_arm, tuple(v.name for v in arm_config.arm_parameters())
+
+
+def traced_estimate(values: dict):
+    """The function the FMU steps with for these parameter values (memoised in the process):
+    ``f(q, qd, I, I_jaw, parameters, last_direction, geometry)`` with
+    ``parameters = estimator_parameters(values).vector()`` and ``geometry`` the arm parameters'
+    values in ``arm_geometry()`` order. One function per parameter structure serves every
+    geometry and parameter value, and the build translates exactly these functions to C."""
+    p = estimator_parameters(values)
+    factory, names = arm_geometry()
+    return compiled_estimate(p, factory(values), output_names(), names, (factory, names))
+
+
+def structure_examples() -> list[dict]:
+    """One set of parameter values per parameter structure of the FMU (the switches
+    estimate_moment and friction_memory, self-weight compensation off and on), defaults elsewhere."""
+    examples = []
+    for estimate_moment in (False, True):
+        for friction_memory in (False, True):
+            for link_mass in (0.0, 1.0):
+                examples.append({**default_values(), "estimate_moment": estimate_moment,
+                                 "friction_memory": friction_memory, "m_link[1]": link_mass})
+    return examples

@@ -51,7 +51,8 @@ class PlanarSerialArm:
     def __init__(self, link_lengths: Sequence[float]):
         if len(link_lengths) < 1:
             raise ValueError("a planar arm needs at least one link")
-        self.link_lengths = tuple(float(length) for length in link_lengths)
+        self.link_lengths = tuple(link_lengths)
+        """l_i [m]: numbers, or traced values when ``estimator.compile_estimate`` traces the geometry."""
         self.n_joints = len(self.link_lengths)
 
     def absolute_angles(self, q: Sequence) -> list:
