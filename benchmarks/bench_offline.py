@@ -9,7 +9,9 @@ at standstill, every friction band case, near-singular poses included, default p
   FMU's policy: input checks, held rows, status counters; no CSV or figure), and
   ``offline.estimate_arrays`` (the equations alone);
 * scalar: ``estimate`` on floats, one call per sample, over a subset; and, for information, the
-  FMU's traced ``estimator.compile_estimate`` function.
+  FMU's traced function (``estimator_variables.traced_estimate``) in Python and through its C
+  kernel (``fmubuild.c_kernels``, built into a temporary folder; what the FMU steps with on
+  Linux x86-64).
 
 Prints samples/s of each and the ratio vectorised / scalar from one run. Target: at least 10^6
 samples/s vectorised (first call and median of the repeats).
@@ -20,6 +22,7 @@ from __future__ import annotations
 import argparse
 import statistics
 import sys
+import tempfile
 import time
 from pathlib import Path
 
@@ -31,9 +34,10 @@ for _path in (ROOT / "fmu_src", ROOT):
         sys.path.insert(0, str(_path))
 
 from cosim import offline  # noqa: E402
-from gripforce import estimator  # noqa: E402
+from fmubuild.c_kernels import build_kernels  # noqa: E402
+from gripforce import estimator, native_kernel  # noqa: E402
 from gripforce.arm_config import make_arm  # noqa: E402
-from gripforce.estimator_variables import estimator_parameters  # noqa: E402
+from gripforce.estimator_variables import arm_geometry, estimator_parameters, traced_estimate  # noqa: E402
 
 
 def synthetic_log(n: int, seed: int = 1) -> offline.Log:
@@ -80,10 +84,15 @@ def main(argv=None) -> int:
             for k in range(m)]
     _, runs = timed(lambda: [estimator.estimate(q, qd, c, j, p, arm) for q, qd, c, j in rows], 3)
     scalar = m / min(runs)
-    compiled = estimator.compile_estimate(p, arm)
-    vector = p.vector()
-    _, runs = timed(lambda: [compiled(q, qd, c, j, vector, (0.0, 0.0, 0.0)) for q, qd, c, j in rows], 3)
+    compiled = traced_estimate(values)
+    vector, geometry, direction = p.vector(), tuple(values[name] for name in arm_geometry()[1]), [0.0] * 3
+    _, runs = timed(lambda: [compiled(q, qd, c, j, vector, direction, geometry) for q, qd, c, j in rows], 3)
     traced = m / min(runs)
+    with tempfile.TemporaryDirectory(prefix="bench_offline_") as folder:
+        build_kernels([compiled], Path(folder))
+        kernel, kernel_name = native_kernel.accelerated(compiled, folder)
+        _, runs = timed(lambda: [kernel(q, qd, c, j, vector, direction, geometry) for q, qd, c, j in rows], 3)
+    in_c = m / min(runs)
 
     check = offline.estimate_arrays([x[:m] for x in log.q], [x[:m] for x in log.qd], [x[:m] for x in log.current],
                                     log.current_jaw[:m], values)
@@ -94,7 +103,8 @@ def main(argv=None) -> int:
     print(f"  vectorised offline.replay        first {replay_first:12,.0f}  median {replay_median:12,.0f} samples/s")
     print(f"  vectorised estimate_arrays       median {arrays_median:12,.0f} samples/s")
     print(f"  scalar estimate() per sample     best   {scalar:12,.0f} samples/s")
-    print(f"  scalar compile_estimate (FMU)    best   {traced:12,.0f} samples/s")
+    print(f"  scalar traced (FMU, Python)      best   {traced:12,.0f} samples/s")
+    print(f"  scalar traced (FMU, C kernel)    best   {in_c:12,.0f} samples/s   ({kernel_name})")
     ok = min(replay_first, replay_median) >= 1e6
     print(f"ratio vectorised / scalar: {replay_median / scalar:.0f}x "
           f"(vectorised / FMU's traced scalar: {replay_median / traced:.0f}x)")
