@@ -50,3 +50,11 @@ def test_c_host_sees_fmi2_discard_on_nan_input(c_host, estimator_fmu):
                       ("--log",))
     assert result.returncode == 2
     assert "I[2]" in result.stderr and "nan" in result.stderr
+
+
+def test_c_host_steps_with_the_c_kernel(c_host, estimator_fmu):
+    """The embedded interpreter of a C host loads the FMU's C kernel through ctypes too."""
+    vr = {v.name: v.valueReference for v in read_model_description(str(estimator_fmu)).modelVariables}
+    result = run_host(c_host, estimator_fmu, ["0.002", "0.001", f"get:{vr['W']}"], ("--log",))
+    assert result.returncode == 0, result.stderr
+    assert "steps with the C kernel" in result.stderr, result.stderr

@@ -266,3 +266,17 @@ def test_the_fmu_says_which_kernel_it_steps_with(built_fmus, tmp_path):
                      logger=lambda *args: messages.append(args[-1].decode() if isinstance(args[-1], bytes)
                                                           else str(args[-1])))
         assert any(expected in m for m in messages), messages
+
+
+def test_copies_of_the_same_library_are_loaded_once(kernel_folder, tmp_path):
+    """FMPy extracts an FMU to a new folder per run: the kernel library is not mapped again each time."""
+    python = traced_estimate(structure_examples()[0])
+    copies = []
+    for k in range(3):
+        copy = tmp_path / f"run{k}"
+        copy.mkdir()
+        for member in kernel_folder.iterdir():
+            (copy / member.name).write_bytes(member.read_bytes())
+        native_kernel.accelerated(python, str(copy))
+        copies.append(native_kernel._LIBRARIES[str(copy)][0])
+    assert copies[0] is copies[1] is copies[2]

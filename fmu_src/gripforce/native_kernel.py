@@ -25,6 +25,9 @@ CONSTANT_ARGUMENTS = ("parameters", "geometry")
 
 _LIBRARIES: dict = {}
 """folder -> (ctypes library, index dict), or an error message, once per process."""
+_BY_CONTENT: dict = {}
+"""SHA-256 of library and index -> (ctypes library, index dict): hosts extract an FMU to a new
+folder for every run (FMPy's simulate_fmu), and one loaded copy of the same library serves all."""
 
 
 def source_key(source: str) -> str:
@@ -42,9 +45,13 @@ def _load(folder: str):
             cached = f"no {INDEX_NAME} in {folder}"
         else:
             try:
-                with open(index_path, encoding="utf-8") as f:
-                    index = json.load(f)
-                cached = (ctypes.CDLL(library_path), index)
+                with open(index_path, "rb") as f:
+                    index_bytes = f.read()
+                with open(library_path, "rb") as f:
+                    content = hashlib.sha256(f.read() + index_bytes).hexdigest()
+                cached = _BY_CONTENT.get(content)
+                if cached is None:
+                    cached = _BY_CONTENT[content] = (ctypes.CDLL(library_path), json.loads(index_bytes))
             except (OSError, ValueError) as error:
                 cached = f"cannot load {library_path}: {error}"
         _LIBRARIES[folder] = cached
