@@ -524,16 +524,13 @@ def quiet_libcosim():
 
 
 def main(argv=None) -> int:
-    from .runner import ARTIFACTS
+    from . import runner
 
     parser = argparse.ArgumentParser(prog="python -m cosim.osp", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     commands = parser.add_subparsers(dest="command", required=True)
     export = commands.add_parser("export", help="write OspSystemStructure.xml, FMUs and OSP-IS sidecars")
-    export.add_argument("scenario")
-    export.add_argument("-o", "--output", type=Path, help="default: artifacts/osp/SCENARIO")
-    export.add_argument("--stop-time", type=float)
-    export.add_argument("--artifacts", type=Path, default=ARTIFACTS, help="where the FMUs are (built if missing)")
+    runner.add_export_arguments(export, "default: artifacts/osp/SCENARIO")
     export.add_argument("--variable-connections", action="store_true",
                         help="connect variable by variable instead of by OSP-IS variable groups")
     validate = commands.add_parser("validate", help="check an exported folder (XSD, names, sidecars)")
@@ -546,11 +543,8 @@ def main(argv=None) -> int:
     args = parser.parse_args(argv)
 
     if args.command == "export":
-        from . import runner
-        from .scenario import load_scenario_until
-
-        scenario = load_scenario_until(args.scenario, args.stop_time)
-        out = export_osp(scenario, runner.built_fmus(args.artifacts), args.output or ARTIFACTS / "osp" / scenario.name,
+        scenario, fmus = runner.export_inputs(args)
+        out = export_osp(scenario, fmus, args.output or runner.ARTIFACTS / "osp" / scenario.name,
                          use_groups=not args.variable_connections)
         print(f"wrote {out / SYSTEM_STRUCTURE} and its FMUs and sidecars (validated)")
         return 0
@@ -561,19 +555,8 @@ def main(argv=None) -> int:
         print(f"{len(problems)} problems in {args.folder}")
         return 1 if problems else 0
 
-    import time
-
-    from .master import write_csv
-
-    if not args.verbose:
-        quiet_libcosim()
-    started = time.perf_counter()
-    result = run_osp(args.folder, args.stop_time)
-    elapsed = time.perf_counter() - started
-    out = args.output or args.folder / "libcosim.csv"
-    write_csv(out, result)
-    print(f"libcosim: {len(result)} rows in {elapsed:.2f} s; wrote {out}")
-    return 0
+    return runner.run_to_csv("libcosim", lambda: run_osp(args.folder, args.stop_time),
+                             args.output or args.folder / "libcosim.csv", args.verbose)
 
 
 if __name__ == "__main__":

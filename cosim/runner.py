@@ -33,6 +33,38 @@ def built_fmus(artifacts: Path = ARTIFACTS, rebuild: bool = False) -> dict[str, 
     return paths
 
 
+def add_export_arguments(parser, output_help: str) -> None:
+    """The arguments of a command that exports a scenario for another tool (SSP, OSP)."""
+    parser.add_argument("scenario")
+    parser.add_argument("-o", "--output", type=Path, help=output_help)
+    parser.add_argument("--stop-time", type=float)
+    parser.add_argument("--artifacts", type=Path, default=ARTIFACTS, help="where the FMUs are (built if missing)")
+
+
+def export_inputs(args) -> tuple[Scenario, dict[str, Path]]:
+    """The scenario (up to --stop-time) and the FMUs an export command given those arguments writes."""
+    from .scenario import load_scenario_until
+
+    return load_scenario_until(args.scenario, args.stop_time), built_fmus(args.artifacts)
+
+
+def run_to_csv(tool: str, simulate, out: Path, verbose: bool) -> int:
+    """``simulate()`` (another tool's run, libcosim's log kept only if ``verbose``), timed, written
+    to ``out`` in FMPy's CSV layout; prints what it did and returns exit code 0."""
+    import time
+
+    if not verbose:
+        from .osp import quiet_libcosim
+
+        quiet_libcosim()
+    started = time.perf_counter()
+    result = simulate()
+    elapsed = time.perf_counter() - started
+    write_csv(out, result)
+    print(f"{tool}: {len(result)} rows in {elapsed:.2f} s; wrote {out}")
+    return 0
+
+
 def scenario_parameters(scenario: Scenario, fmus: dict[str, Path]) -> dict[str, object]:
     """'<component>.<variable>' values: profile, matched estimator, mismatch, then the scenario's own."""
     parameters: dict[str, object] = {"load.profile": PROFILE_NUMBERS[scenario.load_profile]}

@@ -307,16 +307,13 @@ def jacobi_alignment(result, master, system: Optional[System] = None, first_inde
 
 
 def main(argv=None) -> int:
-    from .runner import ARTIFACTS
+    from . import runner
 
     parser = argparse.ArgumentParser(prog="python -m cosim.ssp", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     commands = parser.add_subparsers(dest="command", required=True)
     export = commands.add_parser("export", help="write the SSP archive of a scenario")
-    export.add_argument("scenario")
-    export.add_argument("-o", "--output", type=Path, help="default: artifacts/ssp/SCENARIO.ssp")
-    export.add_argument("--stop-time", type=float)
-    export.add_argument("--artifacts", type=Path, default=ARTIFACTS, help="where the FMUs are (built if missing)")
+    runner.add_export_arguments(export, "default: artifacts/ssp/SCENARIO.ssp")
     run = commands.add_parser("run", help="simulate an SSP archive with FMPy or libcosim, write CSV")
     run.add_argument("ssp", type=Path)
     run.add_argument("--tool", choices=("fmpy", "libcosim"), default="fmpy")
@@ -326,29 +323,13 @@ def main(argv=None) -> int:
     args = parser.parse_args(argv)
 
     if args.command == "export":
-        from . import runner
-        from .scenario import load_scenario_until
-
-        scenario = load_scenario_until(args.scenario, args.stop_time)
-        out = args.output or ARTIFACTS / "ssp" / f"{scenario.name}.ssp"
-        print(f"wrote {export_ssp(scenario, runner.built_fmus(args.artifacts), out)}")
+        scenario, fmus = runner.export_inputs(args)
+        out = args.output or runner.ARTIFACTS / "ssp" / f"{scenario.name}.ssp"
+        print(f"wrote {export_ssp(scenario, fmus, out)}")
         return 0
-
-    import time
-
-    from .master import write_csv
-
-    if not args.verbose:
-        from .osp import quiet_libcosim
-
-        quiet_libcosim()
-    started = time.perf_counter()
-    result = run_fmpy(args.ssp, args.stop_time) if args.tool == "fmpy" else run_libcosim(args.ssp, args.stop_time)
-    elapsed = time.perf_counter() - started
     out = args.output or args.ssp.with_name(f"{args.ssp.stem}_{args.tool}.csv")
-    write_csv(out, result)
-    print(f"{args.tool}: {len(result)} rows in {elapsed:.2f} s; wrote {out}")
-    return 0
+    simulate = run_fmpy if args.tool == "fmpy" else run_libcosim
+    return runner.run_to_csv(args.tool, lambda: simulate(args.ssp, args.stop_time), out, args.verbose)
 
 
 if __name__ == "__main__":

@@ -11,6 +11,7 @@ from __future__ import annotations
 import math
 import platform
 import random
+import shutil
 import sys
 import zipfile
 from pathlib import Path
@@ -208,10 +209,7 @@ def test_fallbacks_name_their_reason(kernel_folder, tmp_path, monkeypatch):
                                        arm_config.make_arm(structure_examples()[0]))
     function, reason = native_kernel.accelerated(other, str(kernel_folder))
     assert function is other and "no C translation" in reason
-    elsewhere = tmp_path / "elsewhere"
-    elsewhere.mkdir()
-    for member in kernel_folder.iterdir():
-        (elsewhere / member.name).write_bytes(member.read_bytes())
+    elsewhere = shutil.copytree(kernel_folder, tmp_path / "elsewhere")
     monkeypatch.setattr(native_kernel.platform, "machine", lambda: "aarch64")
     function, reason = native_kernel.accelerated(python, str(elsewhere))
     assert function is python and "aarch64" in reason
@@ -273,10 +271,7 @@ def test_copies_of_the_same_library_are_loaded_once(kernel_folder, tmp_path):
     python = traced_estimate(structure_examples()[0])
     copies = []
     for k in range(3):
-        copy = tmp_path / f"run{k}"
-        copy.mkdir()
-        for member in kernel_folder.iterdir():
-            (copy / member.name).write_bytes(member.read_bytes())
+        copy = shutil.copytree(kernel_folder, tmp_path / f"run{k}")
         native_kernel.accelerated(python, str(copy))
         copies.append(native_kernel._LIBRARIES[str(copy)][0])
     assert copies[0] is copies[1] is copies[2]

@@ -62,8 +62,6 @@ class Kernel:
     """[(argument name, count or None for a scalar)] in the Python function's order."""
     output_types: str
     """One letter per result: 'f' float, 'i' int, 'b' bool (the Python types of the results)."""
-    key: str
-    """SHA-256 of the Python source (``gripforce.native_kernel.source_key``)."""
 
 
 def _c_double(value: float) -> str:
@@ -230,7 +228,7 @@ def translate(python_source: str, name: str) -> Kernel:
         f"int {name}(const double *step, const double *constant, double *out)", "{",
         "    int err = 0;", *declarations, *header, *lines,
         "    if (err) return 1;", *outputs, "    return 0;", "}", ""])
-    return Kernel(name, c_source, layout, output_types, source_key(python_source))
+    return Kernel(name, c_source, layout, output_types)
 
 
 def compile_library(kernels: list[Kernel], output: Path) -> None:

@@ -44,18 +44,6 @@
 #define MAX_INSTANCES 16
 
 typedef struct {
-    fmi2InstantiateTYPE *instantiate;
-    fmi2FreeInstanceTYPE *freeInstance;
-    fmi2SetupExperimentTYPE *setupExperiment;
-    fmi2EnterInitializationModeTYPE *enterInitializationMode;
-    fmi2ExitInitializationModeTYPE *exitInitializationMode;
-    fmi2TerminateTYPE *terminate;
-    fmi2SetRealTYPE *setReal;
-    fmi2GetRealTYPE *getReal;
-    fmi2DoStepTYPE *doStep;
-} Fmi2Api;
-
-typedef struct {
     int instance; /* -1: all instances */
     fmi2ValueReference vr;
     fmi2Real value;
@@ -173,46 +161,10 @@ static void *load_library(const Options *opt) {
     return handle;
 }
 
-static void *resolve(void *handle, const char *name, int *ok) {
-    void *symbol = dlsym(handle, name);
-    if (!symbol) {
-        fprintf(stderr, "fmi2_host: dlsym(%s) failed: %s\n", name, dlerror());
-        *ok = 0;
-    }
-    return symbol;
-}
-
-static int resolve_api(void *handle, Fmi2Api *api) {
-    int ok = 1;
-    api->instantiate = (fmi2InstantiateTYPE *)resolve(handle, "fmi2Instantiate", &ok);
-    api->freeInstance = (fmi2FreeInstanceTYPE *)resolve(handle, "fmi2FreeInstance", &ok);
-    api->setupExperiment = (fmi2SetupExperimentTYPE *)resolve(handle, "fmi2SetupExperiment", &ok);
-    api->enterInitializationMode =
-        (fmi2EnterInitializationModeTYPE *)resolve(handle, "fmi2EnterInitializationMode", &ok);
-    api->exitInitializationMode =
-        (fmi2ExitInitializationModeTYPE *)resolve(handle, "fmi2ExitInitializationMode", &ok);
-    api->terminate = (fmi2TerminateTYPE *)resolve(handle, "fmi2Terminate", &ok);
-    api->setReal = (fmi2SetRealTYPE *)resolve(handle, "fmi2SetReal", &ok);
-    api->getReal = (fmi2GetRealTYPE *)resolve(handle, "fmi2GetReal", &ok);
-    api->doStep = (fmi2DoStepTYPE *)resolve(handle, "fmi2DoStep", &ok);
-    return ok;
-}
-
-static int resource_uri(const char *dir, char *uri, size_t size) {
-    char resources[PATH_MAX], absolute[PATH_MAX];
-    snprintf(resources, sizeof resources, "%s/resources", dir);
-    if (!realpath(resources, absolute)) {
-        fprintf(stderr, "fmi2_host: cannot resolve %s\n", resources);
-        return 0;
-    }
-    snprintf(uri, size, "file://%s", absolute);
-    return 1;
-}
-
 static int instantiate_all(const Fmi2Api *api, const Options *opt, fmi2Component *instances) {
     static const fmi2CallbackFunctions callbacks = {logger, calloc, free, NULL, NULL};
     char uri[PATH_MAX + 16], name[256];
-    if (!resource_uri(opt->dir, uri, sizeof uri)) return 0;
+    if (!resource_uri(opt->dir, "fmi2_host", uri, sizeof uri)) return 0;
     for (int i = 0; i < opt->instances; i++) {
         snprintf(name, sizeof name, "%s_%d", opt->model_identifier, i);
         instances[i] = api->instantiate(name, fmi2CoSimulation, opt->guid, uri, &callbacks,
@@ -307,7 +259,7 @@ int main(int argc, char **argv) {
     }
     handle = load_library(&opt);
     if (!handle) return EXIT_ERROR;
-    if (resolve_api(handle, &api)) run(&api, &opt); else record_error();
+    if (resolve_api(handle, "fmi2_host", &api)) run(&api, &opt); else record_error();
     fflush(stdout);
     if (dlclose(handle) != 0) {
         fprintf(stderr, "fmi2_host: dlclose failed: %s\n", dlerror());

@@ -66,22 +66,6 @@ enum { EXIT_OK = 0, EXIT_ERROR = 1, EXIT_DISCARD = 2 };
 enum { REAL = 0, INTEGER = 1, BOOLEAN = 2, N_TYPES = 3 };
 
 typedef struct {
-    fmi2InstantiateTYPE *instantiate;
-    fmi2FreeInstanceTYPE *freeInstance;
-    fmi2SetupExperimentTYPE *setupExperiment;
-    fmi2EnterInitializationModeTYPE *enterInitializationMode;
-    fmi2ExitInitializationModeTYPE *exitInitializationMode;
-    fmi2TerminateTYPE *terminate;
-    fmi2SetRealTYPE *setReal;
-    fmi2SetIntegerTYPE *setInteger;
-    fmi2SetBooleanTYPE *setBoolean;
-    fmi2GetRealTYPE *getReal;
-    fmi2GetIntegerTYPE *getInteger;
-    fmi2GetBooleanTYPE *getBoolean;
-    fmi2DoStepTYPE *doStep;
-} Fmi2Api;
-
-typedef struct {
     char name[MAX_NAME];
     char model_identifier[MAX_NAME];
     char guid[MAX_NAME];
@@ -264,52 +248,23 @@ static int read_description(const char *path, System *s) {
     return ok;
 }
 
-static void *resolve(Component *c, const char *name, int *ok) {
-    void *symbol = dlsym(c->library, name);
-    if (!symbol) {
-        fprintf(stderr, "system_host: %s: dlsym(%s) failed: %s\n", c->name, name, dlerror());
-        *ok = 0;
-    }
-    return symbol;
-}
-
 static int load(Component *c) {
-    char path[PATH_MAX + 2 * MAX_NAME];
-    Fmi2Api *api = &c->api;
-    int ok = 1;
+    char path[PATH_MAX + 2 * MAX_NAME], who[MAX_NAME + 16];
     snprintf(path, sizeof path, "%s/binaries/linux64/%s.so", c->dir, c->model_identifier);
     c->library = dlopen(path, RTLD_NOW | RTLD_LOCAL);
     if (!c->library) {
         fprintf(stderr, "system_host: %s: dlopen failed: %s\n", c->name, dlerror());
         return 0;
     }
-    api->instantiate = (fmi2InstantiateTYPE *)resolve(c, "fmi2Instantiate", &ok);
-    api->freeInstance = (fmi2FreeInstanceTYPE *)resolve(c, "fmi2FreeInstance", &ok);
-    api->setupExperiment = (fmi2SetupExperimentTYPE *)resolve(c, "fmi2SetupExperiment", &ok);
-    api->enterInitializationMode =
-        (fmi2EnterInitializationModeTYPE *)resolve(c, "fmi2EnterInitializationMode", &ok);
-    api->exitInitializationMode =
-        (fmi2ExitInitializationModeTYPE *)resolve(c, "fmi2ExitInitializationMode", &ok);
-    api->terminate = (fmi2TerminateTYPE *)resolve(c, "fmi2Terminate", &ok);
-    api->setReal = (fmi2SetRealTYPE *)resolve(c, "fmi2SetReal", &ok);
-    api->setInteger = (fmi2SetIntegerTYPE *)resolve(c, "fmi2SetInteger", &ok);
-    api->setBoolean = (fmi2SetBooleanTYPE *)resolve(c, "fmi2SetBoolean", &ok);
-    api->getReal = (fmi2GetRealTYPE *)resolve(c, "fmi2GetReal", &ok);
-    api->getInteger = (fmi2GetIntegerTYPE *)resolve(c, "fmi2GetInteger", &ok);
-    api->getBoolean = (fmi2GetBooleanTYPE *)resolve(c, "fmi2GetBoolean", &ok);
-    api->doStep = (fmi2DoStepTYPE *)resolve(c, "fmi2DoStep", &ok);
-    return ok;
+    snprintf(who, sizeof who, "system_host: %s", c->name);
+    return resolve_api(c->library, who, &c->api);
 }
 
 static int instantiate(Component *c, const System *s) {
     static const fmi2CallbackFunctions callbacks = {logger, calloc, free, NULL, NULL};
-    char resources[PATH_MAX + 16], absolute[PATH_MAX], uri[PATH_MAX + 16];
-    snprintf(resources, sizeof resources, "%s/resources", c->dir);
-    if (!realpath(resources, absolute)) {
-        fprintf(stderr, "system_host: %s: cannot resolve %s\n", c->name, resources);
-        return 0;
-    }
-    snprintf(uri, sizeof uri, "file://%s", absolute);
+    char uri[PATH_MAX + 16], who[MAX_NAME + 16];
+    snprintf(who, sizeof who, "system_host: %s", c->name);
+    if (!resource_uri(c->dir, who, uri, sizeof uri)) return 0;
     c->instance = c->api.instantiate(c->name, fmi2CoSimulation, c->guid, uri, &callbacks, fmi2False, fmi2False);
     fmi_calls++;
     if (!c->instance) {
